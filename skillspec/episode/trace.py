@@ -1,0 +1,130 @@
+"""Columnar per-tick trace of an episode, saved as a single ``.npz`` file.
+
+Format (documented in docs/trace-format.md): every column is an array whose first axis is the tick;
+``meta`` is a JSON string with units, names of categorical codes (estimator states, active nodes),
+events (T1, T2, T3) and the episode result. ``numpy.load(path)`` is all a user needs to read it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+TRACE_FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Column:
+    """One traced quantity: name, width (values per tick), dtype and unit."""
+
+    name: str
+    width: int
+    unit: str
+    dtype: str = "f8"
+    description: str = ""
+
+
+class TraceRecorder:
+    """Preallocated columnar recorder: ``row()`` gives the arrays to write tick ``i`` into.
+
+    Growing is amortised (capacity doubles), so recording costs one array store per column per tick.
+    """
+
+    def __init__(self, columns: list[Column], capacity: int = 16_384) -> None:
+        self.columns = {c.name: c for c in columns}
+        self._capacity = max(int(capacity), 1)
+        self.data: dict[str, np.ndarray] = {
+            c.name: np.zeros((self._capacity, c.width) if c.width > 1 else self._capacity, dtype=c.dtype)
+            for c in columns
+        }
+        self.length = 0
+
+    def next_index(self) -> int:
+        """Reserve the next tick's row and return its index."""
+        i = self.length
+        if i >= self._capacity:
+            self._grow()
+        self.length = i + 1
+        return i
+
+    def _grow(self) -> None:
+        self._capacity *= 2
+        for name, arr in self.data.items():
+            new = np.zeros((self._capacity,) + arr.shape[1:], dtype=arr.dtype)
+            new[: arr.shape[0]] = arr
+            self.data[name] = new
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The recorded columns, trimmed to the number of ticks recorded (views, not copies)."""
+        return {name: arr[: self.length] for name, arr in self.data.items()}
+
+
+@dataclass
+class Trace:
+    """A loaded or finished trace: columns and metadata."""
+
+    columns: dict[str, np.ndarray]
+    meta: dict[str, Any]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def __len__(self) -> int:
+        return len(self.columns["time"]) if "time" in self.columns else 0
+
+    def save(self, path: str | Path) -> Path:
+        """Write the trace to ``path`` (``.npz``, compressed). Returns the path written."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        meta = dict(self.meta, format_version=TRACE_FORMAT_VERSION)
+        np.savez_compressed(path, meta=np.array(json.dumps(meta, default=_json_default)), **self.columns)
+        return path
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+class TraceFormatError(ValueError):
+    """The file is not a skillspec trace (or is from an unsupported version)."""
+
+
+def load_trace(path: str | Path) -> Trace:
+    """Read a trace written by :meth:`Trace.save`.
+
+    Raises:
+        TraceFormatError: when the file is missing, not an ``.npz`` or lacks skillspec metadata.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            if "meta" not in npz.files:
+                raise TraceFormatError(f"{path}: not a skillspec trace (no 'meta' entry)")
+            meta = json.loads(str(npz["meta"]))
+            columns = {k: npz[k] for k in npz.files if k != "meta"}
+    except FileNotFoundError:
+        raise TraceFormatError(f"{path}: no such file") from None
+    except (OSError, ValueError) as exc:
+        if isinstance(exc, TraceFormatError):
+            raise
+        raise TraceFormatError(f"{path}: cannot read trace: {exc}") from None
+    version = meta.get("format_version")
+    if version != TRACE_FORMAT_VERSION:
+        raise TraceFormatError(f"{path}: trace format version {version!r}, expected {TRACE_FORMAT_VERSION}")
+    return Trace(columns=columns, meta=meta)
+
+
+def column_units(columns: Mapping[str, Column]) -> dict[str, str]:
+    """Units per column name, for the trace metadata."""
+    return {name: c.unit for name, c in columns.items()}
