@@ -1,0 +1,86 @@
+"""Located errors for skill, task and run-config files.
+
+Every problem found in a file is a :class:`SpecError` that knows where it is (file, 1-based line and
+column) and which field it concerns (a dotted path such as ``tree.Sequence[2].Fallback[0]``).
+:class:`SpecErrors` collects all of them so that a user sees every problem in one run, not just the first.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass
+
+PathTuple = tuple[str | int, ...]
+
+
+def format_path(path: Sequence[str | int]) -> str:
+    """Render a field path: keys joined by ``.``, list indices as ``[i]`` (``tree.Sequence[2]``)."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+def did_you_mean(word: str, candidates: Iterable[str]) -> str:
+    """Return `` (did you mean 'x'?)`` for the closest candidate, or ``""`` when none is close."""
+    matches = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.6)
+    return f" (did you mean '{matches[0]}'?)" if matches else ""
+
+
+@dataclass(frozen=True)
+class SpecError:
+    """One located problem. ``line``/``column`` are 1-based; 0 means unknown."""
+
+    file: str
+    line: int
+    column: int
+    path: str
+    message: str
+
+    def __str__(self) -> str:
+        where = f"{self.file}:{self.line}:{self.column}"
+        return f"{where}: {self.path}: {self.message}" if self.path else f"{where}: {self.message}"
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-friendly form (used by ``skillspec validate --json``)."""
+        return asdict(self)
+
+
+class SpecErrors(Exception):
+    """All problems found in one or more files; ``str()`` is one located error per line."""
+
+    def __init__(self, errors: Iterable[SpecError]):
+        self.errors: list[SpecError] = sorted(
+            dict.fromkeys(errors), key=lambda e: (e.file, e.line, e.column, e.path)
+        )
+        super().__init__("\n".join(str(e) for e in self.errors))
+
+    def __iter__(self):
+        return iter(self.errors)
+
+    def __len__(self) -> int:
+        return len(self.errors)
+
+
+class ErrorCollector:
+    """Accumulates errors during a check pass; :meth:`raise_if_any` ends the pass."""
+
+    def __init__(self) -> None:
+        self.errors: list[SpecError] = []
+
+    def add(self, error: SpecError) -> None:
+        self.errors.append(error)
+
+    def extend(self, errors: Iterable[SpecError]) -> None:
+        self.errors.extend(errors)
+
+    def __bool__(self) -> bool:
+        return bool(self.errors)
+
+    def raise_if_any(self) -> None:
+        if self.errors:
+            raise SpecErrors(self.errors)
