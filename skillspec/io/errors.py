@@ -7,11 +7,13 @@ column) and which field it concerns (a dotted path such as ``tree.Sequence[2].Fa
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass
 
+from skillspec.spec.base import did_you_mean
+
 PathTuple = tuple[str | int, ...]
+__all__ = ["PathTuple", "SpecError", "SpecErrors", "ErrorCollector", "did_you_mean", "format_path"]
 
 
 def format_path(path: Sequence[str | int]) -> str:
@@ -23,12 +25,6 @@ def format_path(path: Sequence[str | int]) -> str:
         else:
             out += f".{part}" if out else str(part)
     return out
-
-
-def did_you_mean(word: str, candidates: Iterable[str]) -> str:
-    """Return `` (did you mean 'x'?)`` for the closest candidate, or ``""`` when none is close."""
-    matches = difflib.get_close_matches(word, sorted(set(candidates)), n=1, cutoff=0.6)
-    return f" (did you mean '{matches[0]}'?)" if matches else ""
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,32 @@
+"""Run configuration: which skill on which task, so that swapping BT and FSM is one line."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from pydantic import Field
+
+from skillspec.spec.base import StrictModel
+
+
+class RunConfig(StrictModel):
+    """``skill``/``task`` paths are relative to the run-config file (see :meth:`resolved`)."""
+
+    skill: str = Field(description="Skill file, e.g. ../insertion_bt.yaml (the one line to swap BT <-> FSM).")
+    task: str = Field(description="Task file, e.g. ../tasks/object_a.yaml.")
+    seed: int = Field(0, ge=0, description="Random seed of the episode.")
+    set: dict[str, float | list[float]] = Field(
+        default_factory=dict, description="Parameter overrides {name: value}; checked against each box.")
+    options: dict[str, Any] = Field(default_factory=dict, description="Free-form options for the runner.")
+
+    def resolved(self, base_dir: str | Path) -> RunConfig:
+        """A copy with ``skill`` and ``task`` resolved against ``base_dir`` (the run-config directory)."""
+        base = Path(base_dir)
+        return self.model_copy(update={"skill": str(_join(base, self.skill)), "task": str(_join(base, self.task))})
+
+
+def _join(base: Path, p: str) -> Path:
+    path = Path(p)
+    return path if path.is_absolute() else Path(os.path.normpath(base / path))

@@ -1,0 +1,107 @@
+"""The skill model: parameters, primitive and condition instances, estimator, success/failure, and exactly
+one control structure (``tree`` or ``fsm``). This is the single source of truth for the file format;
+``schemas/skill.schema.json`` is generated from it."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import ConfigDict, Field, model_validator
+
+from skillspec.spec.base import StrictModel, si
+from skillspec.spec.fsm import FsmSpec
+from skillspec.spec.parameters import Parameter
+from skillspec.spec.tree import TreeNodeSpec
+
+FORMAT_VERSION = 1
+
+
+class InstanceSpec(StrictModel):
+    """A named instance of a registered leaf type: ``{type: Wiggle, push_force: $a_z, ...}``.
+
+    Every key but ``type`` is an argument of that type (checked against the type's ``args`` model).
+    ``type`` defaults to the instance's own name, so ``Aligned: {}`` is an ``Aligned`` condition.
+    """
+
+    model_config = ConfigDict(extra="allow")
+
+    type: str | None = Field(None, description="Registered leaf type id; defaults to the instance name.")
+
+    @property
+    def args(self) -> dict[str, Any]:
+        """The arguments as written (``$param`` references unresolved)."""
+        return dict(self.model_extra or {})
+
+
+class EstimatorSpec(StrictModel):
+    """Contact-state estimator settings (paper Sec. II-C, Algorithm 1)."""
+
+    epsilon: float = si("m", "Stuck when x_z - x_z0 exceeds this.", 0.002, gt=0)
+    z_threshold: float = si(None, "Moving z-score above which the peg is Unstuck.", 3.0, gt=0)
+    alpha: float = si(None, "Velocity discount for the reference speed v_ref = alpha * v.", 0.1, gt=0, le=1)
+    window: float = si("s", "Window of the moving z-score of x_z.", 1.0, gt=0)
+    filter_length: int = si(None, "Length N of the Blackman FIR pre-filter (samples).", 50, ge=1, le=10000)
+
+
+class SuccessSpec(StrictModel):
+    """When the skill has succeeded (besides the control structure returning SUCCESS)."""
+
+    condition: str | None = Field(None, description="Condition instance or type that means success, e.g. Inserted.")
+
+
+class FailureSpec(StrictModel):
+    """When the skill has failed (besides the control structure returning FAILURE)."""
+
+    timeout: float | None = si("s", "Maximum execution time t_max (also normalises the cost, Eq. 11).", None, gt=0)
+    max_force: float | None = si("N", "Abort when the estimated contact force norm exceeds this.", None, gt=0)
+    conditions: list[str] = Field(default_factory=list, description="Condition instances/types that mean failure.")
+
+
+class SkillSpec(StrictModel):
+    """One skill file after ``extends`` has been resolved."""
+
+    skillspec: Literal[1] = Field(FORMAT_VERSION, description="File format version.")
+    name: str = Field(description="Skill name.")
+    description: str = ""
+    extends: list[str] = Field(default_factory=list, description="Files merged underneath this one, in order "
+                               "(paths relative to this file). A single string is accepted.")
+    abstract: bool = Field(False, description="A shared library of definitions with no tree/fsm; cannot run.")
+    parameters: dict[str, Parameter] = Field(default_factory=dict)
+    primitives: dict[str, InstanceSpec] = Field(default_factory=dict, description="Named action instances.")
+    conditions: dict[str, InstanceSpec] = Field(default_factory=dict, description="Named condition instances.")
+    estimator: EstimatorSpec = Field(default_factory=EstimatorSpec)
+    success: SuccessSpec = Field(default_factory=SuccessSpec)
+    failure: FailureSpec = Field(default_factory=FailureSpec)
+    tree: TreeNodeSpec | None = Field(None, description="Behavior tree (exclusive with fsm).")
+    fsm: FsmSpec | None = Field(None, description="Finite-state machine (exclusive with tree).")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _extends_list(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("extends"), str):
+            data = {**data, "extends": [data["extends"]]}
+        return data
+
+    @model_validator(mode="after")
+    def _one_control_structure(self) -> SkillSpec:
+        if self.tree is not None and self.fsm is not None:
+            raise ValueError("a skill has either 'tree' or 'fsm', not both")
+        if self.abstract and (self.tree is not None or self.fsm is not None):
+            raise ValueError("an abstract skill (abstract: true) has no 'tree' or 'fsm'")
+        if not self.abstract and self.tree is None and self.fsm is None:
+            raise ValueError("a skill needs a control structure: 'tree' or 'fsm' "
+                             "(or 'abstract: true' for a shared library)")
+        return self
+
+    @property
+    def kind(self) -> Literal["tree", "fsm", "abstract"]:
+        """Which control structure this skill uses."""
+        return "tree" if self.tree is not None else "fsm" if self.fsm is not None else "abstract"
+
+    def instance(self, name: str) -> tuple[Literal["action", "condition"], InstanceSpec] | None:
+        """The primitive or condition instance called ``name``, if any."""
+        if name in self.primitives:
+            return "action", self.primitives[name]
+        if name in self.conditions:
+            return "condition", self.conditions[name]
+        return None
