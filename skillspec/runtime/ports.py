@@ -1,0 +1,202 @@
+"""Typed ports and node manifests (BT.CPP ``PortInfo`` / ``TreeNodeManifest``).
+
+A :class:`NodeManifest` describes a node type: its kind, its ports and how many children it
+takes. It is what a validator checks a spec against and what :func:`tree_nodes_model_xml`
+turns into a BT.CPP ``<TreeNodesModel>`` (so Groot and BT.CPP tooling can read our nodes).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+from xml.sax.saxutils import escape, quoteattr
+
+
+class PortDirection(Enum):
+    """Data-flow direction of a port."""
+
+    INPUT = "input"
+    OUTPUT = "output"
+    INOUT = "inout"
+
+
+class NodeKind(Enum):
+    """Node categories, as in BT.CPP ``NodeType``."""
+
+    ACTION = "Action"
+    CONDITION = "Condition"
+    CONTROL = "Control"
+    DECORATOR = "Decorator"
+    SUBTREE = "SubTree"
+
+
+class _NoDefault:
+    """Marker type: the port has no default value (distinct from ``None``)."""
+
+    _instance: _NoDefault | None = None
+
+    def __new__(cls) -> _NoDefault:
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __repr__(self) -> str:
+        return "NO_DEFAULT"
+
+    def __bool__(self) -> bool:
+        return False
+
+
+NO_DEFAULT: Any = _NoDefault()
+
+
+@dataclass(frozen=True)
+class PortSpec:
+    """One port of a node type: name, direction, Python type, default and description."""
+
+    name: str
+    direction: PortDirection = PortDirection.INPUT
+    type: type = object
+    default: Any = NO_DEFAULT
+    description: str = ""
+
+    @property
+    def has_default(self) -> bool:
+        """True if the port may be omitted."""
+        return self.default is not NO_DEFAULT
+
+
+def input_port(name: str, type: type = object, default: Any = NO_DEFAULT, description: str = "") -> PortSpec:
+    """Shorthand for an input :class:`PortSpec` (BT.CPP ``InputPort<T>``)."""
+    return PortSpec(name, PortDirection.INPUT, type, default, description)
+
+
+def output_port(name: str, type: type = object, default: Any = NO_DEFAULT, description: str = "") -> PortSpec:
+    """Shorthand for an output :class:`PortSpec` (BT.CPP ``OutputPort<T>``)."""
+    return PortSpec(name, PortDirection.OUTPUT, type, default, description)
+
+
+def inout_port(name: str, type: type = object, default: Any = NO_DEFAULT, description: str = "") -> PortSpec:
+    """Shorthand for an in/out :class:`PortSpec` (BT.CPP ``BidirectionalPort<T>``)."""
+    return PortSpec(name, PortDirection.INOUT, type, default, description)
+
+
+def ports_dict(*ports: PortSpec) -> dict[str, PortSpec]:
+    """Build the ``name -> PortSpec`` mapping a manifest holds."""
+    return {p.name: p for p in ports}
+
+
+_DEFAULT_CHILDREN: dict[NodeKind, tuple[int, int | None]] = {
+    NodeKind.ACTION: (0, 0),
+    NodeKind.CONDITION: (0, 0),
+    NodeKind.CONTROL: (1, None),
+    NodeKind.DECORATOR: (1, 1),
+    NodeKind.SUBTREE: (0, 0),
+}
+
+
+@dataclass(frozen=True)
+class NodeManifest:
+    """Static description of a node type (BT.CPP ``TreeNodeManifest``).
+
+    ``min_children``/``max_children`` default from ``kind`` (leaf 0, decorator 1, control >= 1;
+    ``None`` = unbounded) so a validator can check child counts without knowing the class.
+    """
+
+    type_id: str
+    kind: NodeKind
+    ports: dict[str, PortSpec] = field(default_factory=dict)
+    description: str = ""
+    min_children: int = -1
+    max_children: int | None = -1
+
+    def __post_init__(self) -> None:
+        lo, hi = _DEFAULT_CHILDREN[self.kind]
+        if self.min_children == -1:
+            object.__setattr__(self, "min_children", lo)
+        if self.max_children == -1:
+            object.__setattr__(self, "max_children", hi)
+
+
+def blackboard_key(value: object, port_name: str = "") -> str | None:
+    """Return the key of a ``"{key}"`` reference (``"{=}"`` = the port's own name), else None."""
+    if isinstance(value, str) and len(value) >= 2 and value[0] == "{" and value[-1] == "}":
+        key = value[1:-1].strip()
+        if key == "=":
+            return port_name
+        return key
+    return None
+
+
+_TRUE = {"true", "1", "yes", "on"}
+_FALSE = {"false", "0", "no", "off"}
+
+
+def convert_from_string(text: str, to_type: type) -> Any:
+    """Convert a port string the way BT.CPP's ``convertFromString`` would.
+
+    Numbers are parsed, bools accept true/false/1/0, lists/tuples of floats use ``;``
+    separators (BT.CPP's convention), anything else is returned unchanged.
+    """
+    if to_type is str or to_type is object:
+        return text
+    if to_type is bool:
+        low = text.strip().lower()
+        if low in _TRUE:
+            return True
+        if low in _FALSE:
+            return False
+        raise ValueError(f"cannot convert {text!r} to bool")
+    if to_type is int:
+        return int(text.strip())
+    if to_type is float:
+        value = float(text.strip())
+        if math.isnan(value):
+            raise ValueError("NaN is not a valid port value")
+        return value
+    if to_type in (list, tuple):
+        parts = [p for p in text.replace(",", ";").split(";") if p.strip()]
+        return to_type(float(p) for p in parts)
+    if isinstance(to_type, type) and issubclass(to_type, Enum):
+        return to_type[text.strip()]
+    return to_type(text)
+
+
+def coerce(value: Any, to_type: type) -> Any:
+    """Coerce a literal port value (string from XML, or already typed from YAML)."""
+    if isinstance(value, str):
+        return convert_from_string(value, to_type)
+    if to_type is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def _type_name(t: type) -> str:
+    return {int: "int", float: "double", bool: "bool", str: "std::string"}.get(t, getattr(t, "__name__", str(t)))
+
+
+def tree_nodes_model_xml(manifests: dict[str, NodeManifest] | list[NodeManifest], indent: str = "  ") -> str:
+    """Write a BT.CPP ``<TreeNodesModel>`` element describing ``manifests``."""
+    items = manifests.values() if isinstance(manifests, dict) else manifests
+    lines = ["<TreeNodesModel>"]
+    for m in items:
+        tag = m.kind.value
+        if not m.ports:
+            lines.append(f"{indent}<{tag} ID={quoteattr(m.type_id)}/>")
+            continue
+        lines.append(f"{indent}<{tag} ID={quoteattr(m.type_id)}>")
+        for p in m.ports.values():
+            attrs = f"name={quoteattr(p.name)} type={quoteattr(_type_name(p.type))}"
+            if p.has_default:
+                default = p.default
+                if isinstance(default, bool):
+                    default = "true" if default else "false"
+                elif isinstance(default, (list, tuple)):
+                    default = ";".join(str(x) for x in default)
+                attrs += f" default={quoteattr(str(default))}"
+            lines.append(f"{indent * 2}<{p.direction.value}_port {attrs}>{escape(p.description)}</{p.direction.value}_port>")
+        lines.append(f"{indent}</{tag}>")
+    lines.append("</TreeNodesModel>")
+    return "\n".join(lines)
