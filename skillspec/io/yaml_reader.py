@@ -14,8 +14,6 @@ Mapping keys are taken verbatim as strings (``on:`` is the key ``"on"``, not ``T
 
 from __future__ import annotations
 
-import types
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
@@ -32,7 +30,8 @@ from yaml.events import (
     SequenceStartEvent,
 )
 
-from skillspec.io.errors import PathTuple, SpecError, SpecErrors, did_you_mean, format_path
+from skillspec.io.errors import PathTuple, SpecError, SpecErrors, format_path
+from skillspec.spec.validation import describe_kind, issues_from_validation
 
 MAX_BYTES = 1 << 20
 MAX_DEPTH = 64
@@ -96,18 +95,16 @@ class Locations:
                     dest[p[n:]] = loc
         return out
 
-    def graft(self, prefix: PathTuple, other: Locations) -> None:
-        """Replace everything below ``prefix`` with ``other``'s entries (used when merging files)."""
+    def graft(self, prefix: PathTuple, other: Locations | None) -> None:
+        """Replace all entries at or below ``prefix`` by ``other``'s (re-rooted) entries; None drops them."""
         n = len(prefix)
-        for table, src in ((self.values, other.values), (self.keys, other.keys)):
-            for p in [p for p in table if p[:n] == prefix and (p != prefix or table is self.values)]:
+        for table in (self.values, self.keys):
+            for p in [p for p in table if p[:n] == prefix]:
                 del table[p]
-            for p, loc in src.items():
-                if table is self.keys and p == ():
-                    continue
-                table[prefix + p] = loc
-        if prefix in other.keys:
-            self.keys[prefix] = other.keys[prefix]
+        if other is not None:
+            for table, src in ((self.values, other.values), (self.keys, other.keys)):
+                for p, loc in src.items():
+                    table[prefix + p] = loc
 
 
 @dataclass
@@ -307,7 +304,7 @@ def parse_yaml(text: str, file: str = "<string>", *, max_depth: int = MAX_DEPTH,
     if not isinstance(data, dict):
         loc = builder.locs.locate(())
         raise SpecErrors([SpecError(file, loc.line, loc.column, "",
-                                    f"top level must be a mapping of fields, got {_kind(data)}")])
+                                    f"top level must be a mapping of fields, got {describe_kind(data)}")])
     return data, builder.locs
 
 
@@ -331,101 +328,7 @@ def validate_model(data: Any, locs: Locations, model: type[M], prefix: PathTuple
         raise SpecErrors(validation_errors(exc, data, locs, model, prefix)) from None
 
 
-# ---- pydantic error -> located error -------------------------------------------------------------
-
-def _kind(value: Any) -> str:
-    return {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean", int: "an integer",
-            float: "a number", type(None): "null"}.get(type(value), type(value).__name__)
-
-
-def _match_path(loc: tuple[Any, ...], data: Any) -> tuple[PathTuple, tuple[Any, ...]]:
-    """Split a pydantic ``loc`` into the part that exists in ``data`` and the rest.
-
-    Pydantic inserts union-member tags (``'float'``, ``'list[float]'``, ``'function-after[...]'``) into
-    ``loc``; they are skipped because they name no key of the data.
-    """
-    path: list[str | int] = []
-    node = data
-    rest: list[Any] = []
-    for part in loc:
-        if isinstance(node, dict) and isinstance(part, str) and part in node:
-            path.append(part)
-            node = node[part]
-            rest = []
-        elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
-            path.append(part)
-            node = node[part]
-            rest = []
-        else:
-            rest.append(part)
-    return tuple(path), tuple(rest)
-
-
-def _model_at(model: Any, path: PathTuple) -> type[pydantic.BaseModel] | None:
-    """The pydantic model class that validates the mapping at ``path`` (best effort, for suggestions)."""
-    candidates = [model]
-    for part in path:
-        nxt: list[Any] = []
-        for tp in candidates:
-            for t in _flatten(tp):
-                if isinstance(t, type) and issubclass(t, pydantic.BaseModel) and isinstance(part, str):
-                    for name, f in t.model_fields.items():
-                        if part in (name, f.alias):
-                            nxt.append(f.annotation)
-                elif typing.get_origin(t) is dict and isinstance(part, str):
-                    nxt.append(typing.get_args(t)[1])
-                elif typing.get_origin(t) in (list, tuple) and isinstance(part, int):
-                    nxt.extend(a for a in typing.get_args(t) if a is not Ellipsis)
-        candidates = nxt
-    for tp in candidates:
-        for t in _flatten(tp):
-            if isinstance(t, type) and issubclass(t, pydantic.BaseModel):
-                return t
-    return None
-
-
-def _flatten(tp: Any) -> list[Any]:
-    """Union/Optional/Annotated members of a type annotation."""
-    origin = typing.get_origin(tp)
-    if origin is typing.Annotated:
-        return _flatten(typing.get_args(tp)[0])
-    if origin in (typing.Union, types.UnionType):
-        return [m for a in typing.get_args(tp) for m in _flatten(a)]
-    return [tp]
-
-
-def _field_names(model: type[pydantic.BaseModel]) -> list[str]:
-    return [f.alias or name for name, f in model.model_fields.items()]
-
-
 def validation_errors(exc: pydantic.ValidationError, data: Any, locs: Locations, model: Any,
                       prefix: PathTuple = ()) -> list[SpecError]:
-    """Translate a pydantic ValidationError into located errors (one per distinct field)."""
-    out: list[SpecError] = []
-    seen: set[PathTuple] = set()
-    for err in exc.errors(include_url=False):
-        path, rest = _match_path(tuple(err["loc"]), data)
-        kind = err["type"]
-        full = prefix + path
-        if kind == "missing" and rest:
-            name = str(rest[-1])
-            out.append(locs.error(full, f"missing required field '{name}'"))
-            continue
-        if kind == "extra_forbidden":
-            name = str(path[-1]) if path else "?"
-            parent = _model_at(model, path[:-1])
-            hint = did_you_mean(name, _field_names(parent)) if parent else ""
-            out.append(locs.error(full, f"unknown field '{name}'{hint}", key=True))
-            continue
-        if full in seen:  # a union reports every failed member; the first message is enough
-            continue
-        seen.add(full)
-        msg = err["msg"].removeprefix("Value error, ").removeprefix("Assertion failed, ")
-        if kind not in ("value_error", "assertion_error") and not msg.startswith(("unknown", "missing")):
-            got = err.get("input")
-            shown = repr(got) if not isinstance(got, dict | list) else _kind(got)
-            if len(shown) > 60:
-                shown = shown[:57] + "..."
-            msg = f"{msg}, got {shown}"
-        out.append(locs.error(full, msg))
-    return out
+    """Translate a pydantic ValidationError into located errors."""
+    return [locs.error(i.path, i.message, key=i.key) for i in issues_from_validation(exc, data, model, prefix)]

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
+from pydantic_core import PydanticCustomError
 
 
 class StrictModel(BaseModel):
@@ -40,3 +41,8 @@ class Issue:
     path: tuple[str | int, ...]
     message: str
     key: bool = False
+
+
+def field_error(field: tuple[str | int, ...], message: str) -> PydanticCustomError:
+    """An error raised by a model validator that points at one of the model's fields."""
+    return PydanticCustomError("field_error", message, {"field": field})

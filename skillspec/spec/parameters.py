@@ -7,7 +7,7 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
-from skillspec.spec.base import Issue, StrictModel, did_you_mean
+from skillspec.spec.base import Issue, StrictModel, did_you_mean, field_error
 
 Scalar = float
 Vector = list[float]
@@ -33,16 +33,17 @@ class Parameter(StrictModel):
         for bound in ("min", "max"):
             b = getattr(self, bound)
             if isinstance(b, list) and len(b) != n:
-                raise ValueError(f"'{bound}' has {len(b)} elements but 'value' has {n}")
+                raise field_error((bound,), f"'{bound}' has {len(b)} elements but 'value' has {n}")
         if self.learnable and (self.min is None or self.max is None):
-            raise ValueError("a learnable parameter needs both 'min' and 'max' (the search box)")
+            raise field_error(("learnable",), "a learnable parameter needs both 'min' and 'max' (the search box)")
         lo, hi, val = self.lower(), self.upper(), self.values()
         for i, (v, a, b) in enumerate(zip(val, lo, hi, strict=True)):
             where = f" (element {i})" if isinstance(self.value, list) else ""
             if a > b:
-                raise ValueError(f"empty box{where}: min {a:g} > max {b:g}")
+                raise field_error(("min",), f"empty box{where}: min {a:g} > max {b:g}")
             if not a <= v <= b:
-                raise ValueError(f"value {v:g}{where} is outside its box [{a:g}, {b:g}]")
+                at = ("value", i) if isinstance(self.value, list) else ("value",)
+                raise field_error(at, f"value {v:g}{where} is outside its box [{a:g}, {b:g}]")
         return self
 
     @property

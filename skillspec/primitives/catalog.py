@@ -1,0 +1,171 @@
+"""Catalog of leaf types usable in skills: actions (primitives) and conditions.
+
+Each :class:`LeafType` declares its ``args`` as a pydantic model with SI-unit fields; that model
+validates skill files, documents the type and feeds the JSON Schema / BT.CPP TreeNodesModel. The
+behaviour is attached later through ``builder`` (``None`` until the primitives are implemented).
+New types are added with :func:`register_leaf_type`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict
+
+from skillspec.runtime.ports import NodeKind, NodeManifest, PortSpec
+from skillspec.spec.base import si
+
+LeafKind = Literal["action", "condition"]
+Vec2 = tuple[float, float]
+Vec3 = tuple[float, float, float]
+
+
+class LeafArgs(BaseModel):
+    """Base of every args model: strict about unknown keys, immutable once resolved."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+@dataclass(frozen=True)
+class LeafType:
+    """A registered leaf type. ``builder(instance, context) -> node callbacks`` is set by the primitives."""
+
+    type_id: str
+    kind: LeafKind
+    args: type[LeafArgs]
+    description: str
+    builder: Callable[..., Any] | None = field(default=None, compare=False)
+
+    def manifest(self) -> NodeManifest:
+        """A runtime :class:`NodeManifest` whose ports are the args fields (for TreeNodesModel and checks)."""
+        ports: dict[str, PortSpec] = {}
+        for name, f in self.args.model_fields.items():
+            tp = f.annotation if f.annotation in (int, float, bool, str) else object
+            default = f.default if not f.is_required() else PortSpec(name).default
+            ports[name] = PortSpec(name, type=tp, default=default, description=f.description or "")
+        kind = NodeKind.ACTION if self.kind == "action" else NodeKind.CONDITION
+        return NodeManifest(self.type_id, kind, ports, self.description)
+
+
+class LeafCatalog:
+    """``type_id -> LeafType``; iterable, with :meth:`register` refusing silent redefinition."""
+
+    def __init__(self) -> None:
+        self._types: dict[str, LeafType] = {}
+
+    def register(self, leaf: LeafType, *, replace: bool = False) -> LeafType:
+        """Add a leaf type (``replace=True`` to swap in e.g. a version with a ``builder``)."""
+        if leaf.type_id in self._types and not replace:
+            raise ValueError(f"leaf type '{leaf.type_id}' is already registered")
+        self._types[leaf.type_id] = leaf
+        return leaf
+
+    def get(self, type_id: str) -> LeafType | None:
+        return self._types.get(type_id)
+
+    def __contains__(self, type_id: object) -> bool:
+        return type_id in self._types
+
+    def __getitem__(self, type_id: str) -> LeafType:
+        return self._types[type_id]
+
+    def __iter__(self) -> Iterator[LeafType]:
+        return iter(self._types.values())
+
+    def names(self) -> list[str]:
+        return list(self._types)
+
+
+#: the process-wide catalog used by the loader, compiler and schema generator
+CATALOG = LeafCatalog()
+
+
+def register_leaf_type(type_id: str, kind: LeafKind, args: type[LeafArgs], description: str,
+                       builder: Callable[..., Any] | None = None, *, replace: bool = False) -> LeafType:
+    """Register a leaf type in :data:`CATALOG` and return it."""
+    return CATALOG.register(LeafType(type_id, kind, args, description, builder), replace=replace)
+
+
+def set_builder(type_id: str, builder: Callable[..., Any]) -> LeafType:
+    """Attach the behaviour to an already registered type (used by the primitives package)."""
+    leaf = CATALOG[type_id]
+    return CATALOG.register(LeafType(leaf.type_id, leaf.kind, leaf.args, leaf.description, builder), replace=True)
+
+
+# ---- built-in leaf types ---------------------------------------------------------------------------
+
+def _k_trans(default: float = 1000.0) -> Any:
+    return si("N/m", "Translational Cartesian stiffness (x, y, z).", default, ge=0)
+
+
+def _k_rot(default: float = 30.0) -> Any:
+    return si("Nm/rad", "Rotational Cartesian stiffness (rx, ry, rz).", default, ge=0)
+
+
+class ApproachArgs(LeafArgs):
+    offset: Vec3 = si("m", "Target position relative to the hole's top centre, in the task frame "
+                      "(z points into the hole, so 'above' is negative z).", (0.0, 0.0, -0.01))
+    speed: float = si("m/s", "Maximum Cartesian speed of the moving set point.", 0.05, gt=0)
+    stiffness_translational: float = _k_trans()
+    stiffness_rotational: float = _k_rot()
+    tolerance: float = si("m", "Position error at which the approach counts as reached.", 0.001, gt=0)
+
+
+class ContactArgs(LeafArgs):
+    speed: float = si("m/s", "Speed along the insertion axis until contact.", 0.01, gt=0)
+    force_threshold: float = si("N", "Axial contact force that counts as contact.", 3.0, gt=0)
+    max_travel: float = si("m", "Give up (FAILURE) after travelling this far without contact.", 0.03, gt=0)
+    stiffness_translational: float = _k_trans()
+    stiffness_rotational: float = _k_rot()
+
+
+class WiggleArgs(LeafArgs):
+    """Paper Eq. 3: F_ff,i(t) = a_i sin(2 pi f_i t + phi_i), i in {x, y, rx, ry, rz}; z gets a_z."""
+
+    stiffness_translational: float = _k_trans(500.0)
+    stiffness_rotational: float = _k_rot(25.0)
+    amplitude_force: Vec2 = si("N", "Force amplitudes (a_x, a_y).", (1.0, 1.0))
+    amplitude_torque: Vec3 = si("Nm", "Torque amplitudes (a_rx, a_ry, a_rz).", (0.5, 0.5, 0.5))
+    push_force: float = si("N", "Constant push force a_z along the insertion axis.", 5.0, ge=0)
+    frequency_force: Vec2 = si("Hz", "Frequencies (f_x, f_y).", (1.0, 1.3))
+    frequency_torque: Vec3 = si("Hz", "Frequencies (f_rx, f_ry, f_rz).", (0.7, 0.7, 0.2))
+    phase_force: Vec2 = si("rad", "Phases (phi_x, phi_y).", (0.0, 0.0))
+    phase_torque: Vec3 = si("rad", "Phases (phi_rx, phi_ry, phi_rz).", (0.0, 0.0, 0.0))
+
+
+class PushArgs(LeafArgs):
+    stiffness_translational: float = _k_trans(500.0)
+    stiffness_rotational: float = _k_rot(25.0)
+    push_force: float | None = si("N", "Axial push force; null keeps the last feed-forward wrench F_ff "
+                                  "(paper: Push maintains the last value).", None, ge=0)
+
+
+class ContactEstablishedArgs(LeafArgs):
+    force_threshold: float = si("N", "Axial contact force above which contact is established.", 3.0, gt=0)
+
+
+class NoArgs(LeafArgs):
+    """The type takes no arguments (it reads the contact-state estimator)."""
+
+
+class InsertedArgs(LeafArgs):
+    depth: float = si("m", "Insertion depth of the peg tip below the hole's top (task-frame z).", 0.02, gt=0)
+    tolerance: float = si("m", "Accepted shortfall of the depth.", 0.001, ge=0)
+
+
+for _leaf in (
+    LeafType("Approach", "action", ApproachArgs, "Move the set point to a pose above the hole at bounded "
+             "speed; F_ff = 0. SUCCESS when within tolerance."),
+    LeafType("Contact", "action", ContactArgs, "Move along the insertion axis until the axial force exceeds "
+             "the threshold (SUCCESS) or max_travel is exceeded (FAILURE); F_ff = 0."),
+    LeafType("Wiggle", "action", WiggleArgs, "Lissajous feed-forward wrench (paper Eq. 3) plus constant push "
+             "a_z; RUNNING until halted."),
+    LeafType("Push", "action", PushArgs, "Keep the last F_ff (or push with push_force); RUNNING until halted."),
+    LeafType("ContactEstablished", "condition", ContactEstablishedArgs, "Axial contact force above threshold."),
+    LeafType("Aligned", "condition", NoArgs, "Estimator state is Aligned (paper Algorithm 1)."),
+    LeafType("Stuck", "condition", NoArgs, "Estimator state is Stuck (paper Algorithm 1)."),
+    LeafType("Inserted", "condition", InsertedArgs, "Peg tip depth >= depth - tolerance."),
+):
+    CATALOG.register(_leaf)
