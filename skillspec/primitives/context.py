@@ -1,0 +1,123 @@
+"""What the primitives of one episode share: the measured state seen in the task frame, the
+impedance command they write, and the contact-state estimator.
+
+The episode loop calls :meth:`SkillContext.observe` once per tick *before* the tree is ticked, so every
+leaf reads the same consistent task-frame quantities and none recomputes them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skillspec.backends.base import RobotState
+from skillspec.control.command import ImpedanceCommand
+from skillspec.estimation import ContactStateEstimator
+
+
+class SkillContext:
+    """Per-episode shared state of the primitives (no globals: one context per episode).
+
+    Task frame: origin at the hole's believed top-centre, z into the hole (see docs/contracts.md).
+
+    Attributes:
+        task_rotation: base-from-task rotation (3, 3).
+        task_origin: task-frame origin in the base frame (3,), m.
+        command: the impedance set-point written by the active primitive, read by the controller.
+        estimator: contact-state estimator, started by :meth:`begin_insertion`.
+        x_task: TCP position in the task frame (3,), m; ``x_task[2]`` is the insertion depth x_z.
+        v_task: TCP linear velocity in the task frame (3,), m/s.
+        wrench_ext_task: estimated external wrench on the TCP in the task frame (6,), N, Nm.
+        wrench_robot_task: wrench the robot exerts, F_r and tau_r of Eq. 8, in the task frame (6,), N, Nm.
+        wrench_ff_task: the feed-forward wrench last commanded, task frame (6,), N, Nm (Push keeps it).
+        insertion_start: time contact was established, s (None during pre-insertion).
+    """
+
+    def __init__(self, task_frame: np.ndarray, estimator: ContactStateEstimator, dt: float = 0.001) -> None:
+        self.dt = dt
+        self.task_rotation = np.array(task_frame[:3, :3], dtype=float)
+        self.task_origin = np.array(task_frame[:3, 3], dtype=float)
+        self._rot_t = self.task_rotation.T.copy()
+        # the tool's desired orientation: TCP z along the insertion axis (the backend's TCP convention)
+        self.tool_rotation_d = self.task_rotation.copy()
+        self.estimator = estimator
+        self.command = ImpedanceCommand(position_d=self.task_origin.copy(), rotation_d=self.tool_rotation_d.copy())
+        self.state = RobotState()
+        self.time = 0.0
+        self.x_task = np.zeros(3)
+        self.v_task = np.zeros(3)
+        self.wrench_ext_task = np.zeros(6)
+        self.wrench_robot_task = np.zeros(6)
+        self.wrench_ff_task = np.zeros(6)
+        self.insertion_start: float | None = None
+
+    # -- per tick, called by the episode loop ------------------------------------------------------
+    def observe(self, state: RobotState, wrench_robot: np.ndarray) -> None:
+        """Take this tick's measurement; ``wrench_robot`` is F_r, tau_r (Eq. 8) in the base frame."""
+        rt = self._rot_t
+        self.state = state
+        self.time = state.time
+        self.x_task = rt @ (state.ee_position - self.task_origin)
+        self.v_task = rt @ state.ee_twist[:3]
+        w = state.wrench_ext_hat
+        self.wrench_ext_task[:3] = rt @ w[:3]
+        self.wrench_ext_task[3:] = rt @ w[3:]
+        self.wrench_robot_task[:3] = rt @ wrench_robot[:3]
+        self.wrench_robot_task[3:] = rt @ wrench_robot[3:]
+
+    @property
+    def depth(self) -> float:
+        """Insertion depth x_z of the TCP below the hole's top surface, m."""
+        return float(self.x_task[2])
+
+    @property
+    def axial_contact_force(self) -> float:
+        """Force with which the environment pushes the peg back out of the hole, N (> 0 in contact).
+
+        The estimated external wrench is the force the environment exerts on the TCP, so a surface
+        resisting the insertion gives a negative task-z component.
+        """
+        return float(-self.wrench_ext_task[2])
+
+    @property
+    def residual_force_z(self) -> float:
+        """f_res,z = F_r,z - F_ext,z along the insertion axis (Eq. 9), N."""
+        return float(self.wrench_robot_task[2] - self.wrench_ext_task[2])
+
+    # -- written by primitives ---------------------------------------------------------------------
+    def command_task(self, position_task: np.ndarray, stiffness_translational: float,
+                     stiffness_rotational: float, wrench_ff_task: np.ndarray | None = None) -> None:
+        """Set the impedance set-point from task-frame quantities.
+
+        Args:
+            position_task: desired TCP position in the task frame (3,), m.
+            stiffness_translational: isotropic K for x, y, z, N/m (frame-independent).
+            stiffness_rotational: isotropic K for rx, ry, rz, Nm/rad.
+            wrench_ff_task: feed-forward wrench in the task frame (6,), N, Nm; None means zero.
+        """
+        cmd = self.command
+        cmd.position_d[:] = self.task_origin + self.task_rotation @ position_task
+        cmd.rotation_d[:] = self.tool_rotation_d
+        cmd.stiffness[:3] = stiffness_translational
+        cmd.stiffness[3:] = stiffness_rotational
+        if wrench_ff_task is None:
+            self.wrench_ff_task[:] = 0.0
+            cmd.wrench_ff[:] = 0.0
+        else:
+            self.wrench_ff_task[:] = wrench_ff_task
+            cmd.wrench_ff[:3] = self.task_rotation @ wrench_ff_task[:3]
+            cmd.wrench_ff[3:] = self.task_rotation @ wrench_ff_task[3:]
+
+    def desired_position_task(self) -> np.ndarray:
+        """The current set-point x_d in the task frame (3,), m."""
+        return self._rot_t @ (self.command.position_d - self.task_origin)
+
+    def begin_insertion(self) -> None:
+        """Mark the end of pre-insertion (contact established) and start the estimator there."""
+        if self.insertion_start is None:
+            self.insertion_start = self.time
+            self.estimator.reset(self.depth, t0=self.time)
+
+    @property
+    def insertion_time(self) -> float:
+        """Time since contact was established, s (0 before); the time base t of Eq. 3."""
+        return 0.0 if self.insertion_start is None else self.time - self.insertion_start
