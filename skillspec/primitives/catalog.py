@@ -8,7 +8,7 @@ New types are added with :func:`register_leaf_type`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -49,8 +49,8 @@ class LeafType:
         return NodeManifest(self.type_id, kind, ports, self.description)
 
 
-class LeafCatalog:
-    """``type_id -> LeafType``; iterable, with :meth:`register` refusing silent redefinition."""
+class LeafCatalog(Mapping[str, LeafType]):
+    """``type_id -> LeafType`` (a read-only mapping); :meth:`register` refuses silent redefinition."""
 
     def __init__(self) -> None:
         self._types: dict[str, LeafType] = {}
@@ -62,20 +62,14 @@ class LeafCatalog:
         self._types[leaf.type_id] = leaf
         return leaf
 
-    def get(self, type_id: str) -> LeafType | None:
-        return self._types.get(type_id)
-
-    def __contains__(self, type_id: object) -> bool:
-        return type_id in self._types
-
     def __getitem__(self, type_id: str) -> LeafType:
         return self._types[type_id]
 
-    def __iter__(self) -> Iterator[LeafType]:
-        return iter(self._types.values())
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._types)
 
-    def names(self) -> list[str]:
-        return list(self._types)
+    def __len__(self) -> int:
+        return len(self._types)
 
 
 #: the process-wide catalog used by the loader, compiler and schema generator

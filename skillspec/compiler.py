@@ -1,0 +1,185 @@
+"""Compile a validated :class:`SkillSpec` into a runnable ``runtime.Tree`` or ``runtime.Fsm``.
+
+Leaves are bound by an injected ``bind_leaf(leaf: LeafInstance)`` so that tests can compile with scripted
+leaves and the episode runner with the real primitives. ``bind_leaf`` returns, for an action, a tuple
+``(on_start, on_running, on_halted)`` or an object with those methods; for a condition a callable
+``fn(node) -> bool | Status``. Each call must return fresh behaviour: a leaf used twice is bound twice.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from skillspec.io.errors import SpecError, SpecErrors, format_path
+from skillspec.io.skill_loader import load_skill_document
+from skillspec.io.yaml_reader import Locations
+from skillspec.primitives.catalog import CATALOG, LeafType
+from skillspec.runtime import (
+    ON_FAILURE,
+    ON_SUCCESS,
+    Blackboard,
+    Fsm,
+    NodeFactory,
+    SimpleConditionNode,
+    SimpleStatefulActionNode,
+    Tree,
+    TreeNode,
+    builtin_factory,
+)
+from skillspec.runtime.ports import NodeManifest, blackboard_key
+from skillspec.spec.base import Issue
+from skillspec.spec.checks import LeafInstance, SkillChecker
+from skillspec.spec.parameters import parse_ref, resolve_refs
+from skillspec.spec.skill import SkillSpec
+from skillspec.spec.tree import TreeNodeSpec
+
+BindLeaf = Callable[[LeafInstance], Any]
+
+__all__ = ["BindLeaf", "LeafInstance", "check", "compile_skill", "load_skill", "runtime_manifests"]
+
+
+def runtime_manifests(factory: NodeFactory | None = None,
+                      leaf_types: Mapping[str, LeafType] = CATALOG) -> dict[str, NodeManifest]:
+    """Built-in node manifests of ``factory`` (default: the runtime built-ins), minus catalog leaf types."""
+    factory = factory or builtin_factory()
+    return {k: m for k, m in factory.manifests.items() if k not in leaf_types}
+
+
+def _raise(issues: list[Issue], locations: Locations | None, skill: SkillSpec) -> None:
+    if not issues:
+        return
+    if locations is not None:
+        raise SpecErrors(locations.error(i.path, i.message, key=i.key) for i in issues)
+    raise SpecErrors(SpecError(f"<skill {skill.name}>", 0, 0, format_path(i.path), i.message) for i in issues)
+
+
+def check(skill: SkillSpec, *, factory: NodeFactory | None = None, leaf_types: Mapping[str, LeafType] = CATALOG,
+          locations: Locations | None = None) -> SkillChecker:
+    """Run all static checks; raise :class:`SpecErrors` (located if ``locations``) or return the checker."""
+    checker = SkillChecker(skill, leaf_types, runtime_manifests(factory, leaf_types))
+    _raise(checker.check(), locations, skill)
+    return checker
+
+
+def load_skill(path: str | Path, *, factory: NodeFactory | None = None,
+               leaf_types: Mapping[str, LeafType] = CATALOG) -> SkillSpec:
+    """Load a skill file (resolving ``extends``) and run every static check; raises located SpecErrors."""
+    skill, locs = load_skill_document(path)
+    check(skill, factory=factory, leaf_types=leaf_types, locations=locs)
+    return skill
+
+
+def _callbacks(bound: Any, leaf: LeafInstance) -> tuple[Callable[..., Any], Callable[..., Any], Any]:
+    if isinstance(bound, tuple) and len(bound) in (2, 3):
+        return bound[0], bound[1], bound[2] if len(bound) == 3 else None
+    if hasattr(bound, "on_start") and hasattr(bound, "on_running"):
+        return bound.on_start, bound.on_running, getattr(bound, "on_halted", None)
+    raise TypeError(f"bind_leaf for action '{leaf.name}' must return (on_start, on_running, on_halted)")
+
+
+class _Compiler:
+    def __init__(self, skill: SkillSpec, factory: NodeFactory, bind_leaf: BindLeaf,
+                 leaf_types: Mapping[str, LeafType], checker: SkillChecker, blackboard: Blackboard):
+        self.skill, self.factory, self.bind_leaf = skill, factory, bind_leaf
+        self.leaf_types, self.checker, self.bb = leaf_types, checker, blackboard
+
+    def leaf(self, ref: str, ports: Mapping[str, Any], name: str | None) -> TreeNode:
+        leaf = self.checker.leaf(ref, ports)
+        assert leaf is not None, "checked before compiling"
+        manifest = self.leaf_types[leaf.type_id].manifest()
+        args = {k: getattr(leaf.args, k) for k in type(leaf.args).model_fields}
+        bound = self.bind_leaf(leaf)
+        if leaf.kind == "condition":
+            if not callable(bound):
+                raise TypeError(f"bind_leaf for condition '{leaf.name}' must return a callable")
+            return SimpleConditionNode(bound, name or ref, args, self.bb, manifest)
+        on_start, on_running, on_halted = _callbacks(bound, leaf)
+        return SimpleStatefulActionNode(on_start, on_running, on_halted, name or ref, args, self.bb, manifest)
+
+    def node(self, spec: TreeNodeSpec) -> TreeNode:
+        if self.checker._leaf_kind(spec.type) is not None:
+            return self.leaf(spec.type, spec.ports, spec.name)
+        kids = [self.node(c) for c in spec.children]
+        ports = {k: self._port_value(v, k) for k, v in spec.ports.items()}
+        return self.factory.create_node(spec.type, spec.name or spec.type, ports, kids, self.bb)
+
+    def _port_value(self, value: Any, name: str) -> Any:
+        if blackboard_key(value, name) is None and parse_ref(value) is not None:
+            value, _ = resolve_refs(value, self.skill.parameters)
+        return value
+
+    def fsm(self, clock: Callable[[], float] | None) -> Fsm:
+        fsm_spec = self.skill.fsm
+        assert fsm_spec is not None
+        states: dict[str, TreeNode | None] = {}
+        terminal: dict[str, int] = {}
+        transitions: list[tuple[str, Any, str]] = []
+        timers: list[_StateTimer] = []
+        for name, st in fsm_spec.states.items():
+            if st.terminal is not None:
+                terminal[name] = 2 if st.terminal == "success" else 3
+                continue
+            assert st.action is not None
+            states[name] = self.leaf(st.action, {}, None)
+            for tr in st.transitions:
+                if tr.when == "succeeded":
+                    guard: Any = ON_SUCCESS
+                elif tr.when == "failed":
+                    guard = ON_FAILURE
+                elif tr.when is not None:
+                    guard = self.leaf(tr.when, {}, None)
+                else:
+                    assert tr.after is not None
+                    timer = _StateTimer(tr.after)
+                    timers.append(timer)
+                    guard = SimpleConditionNode(timer, f"after {tr.after:g} s", None, self.bb)
+                transitions.append((name, guard, tr.to))
+        machine = Fsm(states, transitions, fsm_spec.initial, terminal, clock=clock)
+        for timer in timers:
+            timer.fsm = machine
+        return machine
+
+
+class _StateTimer:
+    """Guard ``after: seconds``: SUCCESS once that much simulated time was spent in the state.
+
+    The guard is ticked on every tick of its source state, so a gap in its tick count means the state
+    was re-entered and the timer restarts.
+    """
+
+    def __init__(self, seconds: float):
+        self.seconds = seconds
+        self.fsm: Fsm | None = None
+        self._last_tick = -2
+        self._t0 = 0.0
+
+    def __call__(self, node: TreeNode) -> bool:
+        fsm = self.fsm
+        assert fsm is not None
+        now = fsm.clock()
+        if fsm.tick_count != self._last_tick + 1:
+            self._t0 = now
+        self._last_tick = fsm.tick_count
+        return now - self._t0 >= self.seconds - 1e-12
+
+
+def compile_skill(skill: SkillSpec, factory: NodeFactory | None, bind_leaf: BindLeaf, *,
+                  leaf_types: Mapping[str, LeafType] = CATALOG, clock: Callable[[], float] | None = None,
+                  blackboard: Blackboard | None = None, locations: Locations | None = None) -> Tree | Fsm:
+    """Check ``skill`` and build its runtime ``Tree`` (``tree`` skills) or ``Fsm`` (``fsm`` skills).
+
+    ``factory`` provides the built-in controls/decorators (default :func:`builtin_factory`); ``clock`` is
+    simulated time in s (default: the runtime's own 1 ms SimClock). Raises :class:`SpecErrors`.
+    """
+    factory = factory or builtin_factory()
+    checker = check(skill, factory=factory, leaf_types=leaf_types, locations=locations)
+    if skill.kind == "abstract":
+        _raise([Issue(("abstract",), "an abstract skill cannot be compiled; compile a skill that extends it")],
+               locations, skill)
+    bb = blackboard if blackboard is not None else Blackboard()
+    comp = _Compiler(skill, factory, bind_leaf, leaf_types, checker, bb)
+    if skill.tree is not None:
+        return Tree(comp.node(skill.tree), bb, clock=clock)
+    return comp.fsm(clock)

@@ -1,0 +1,102 @@
+"""Load a skill file with its ``extends`` chain into one :class:`SkillSpec` plus source locations.
+
+Merge rules (base files first, in the order listed, then the file itself on top):
+
+* ``parameters``, ``primitives``, ``conditions``: merged by name; an entry defined again replaces the
+  inherited entry as a whole (no field-by-field merge inside an entry, so a box never mixes two files).
+* ``estimator``, ``success``, ``failure``: merged field by field; the later file wins per field.
+* ``tree`` / ``fsm``: the control structure of the later file replaces the inherited one (either kind).
+* ``skillspec``, ``name``, ``description``, ``abstract``, ``extends``: never inherited.
+
+Every file in the chain must itself be a valid skill (bases are usually ``abstract: true``), so an error
+is always reported in the file that contains it. ``extends`` paths are relative to the extending file;
+cycles and chains deeper than :data:`MAX_EXTENDS_DEPTH` are errors.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from skillspec.io.errors import SpecErrors
+from skillspec.io.yaml_reader import Locations, load_yaml, validate_model
+from skillspec.spec.skill import SkillSpec
+
+NAMED_SECTIONS = ("parameters", "primitives", "conditions")
+FIELDWISE_SECTIONS = ("estimator", "success", "failure")
+CONTROL_SECTIONS = ("tree", "fsm")
+OWN_FIELDS = ("skillspec", "name", "description", "abstract", "extends")
+MAX_EXTENDS_DEPTH = 8
+
+
+def _extends_list(data: dict[str, Any], locs: Locations) -> list[tuple[str, tuple[str | int, ...]]]:
+    ext = data.get("extends")
+    if ext is None:
+        return []
+    if isinstance(ext, str):
+        return [(ext, ("extends",))]
+    if isinstance(ext, list) and all(isinstance(e, str) for e in ext):
+        return [(e, ("extends", i)) for i, e in enumerate(ext)]
+    raise SpecErrors([locs.error(("extends",), "'extends' must be a file path or a list of file paths")])
+
+
+def merge_into(acc: dict[str, Any], acc_locs: Locations, src: dict[str, Any], src_locs: Locations,
+               *, own: bool) -> None:
+    """Merge ``src`` over ``acc`` in place (see module docstring); ``own`` = src is the file itself."""
+    for key, val in src.items():
+        if key in OWN_FIELDS and not own:
+            continue
+        section = NAMED_SECTIONS + FIELDWISE_SECTIONS
+        if key in section and isinstance(val, dict) and isinstance(acc.get(key), dict):
+            acc[key] = dict(acc[key])
+            for name, entry in val.items():
+                acc[key][name] = entry
+                acc_locs.graft((key, name), src_locs.subtree((key, name)))
+            continue
+        if key in CONTROL_SECTIONS:
+            for other in CONTROL_SECTIONS:
+                acc.pop(other, None)
+                acc_locs.graft((other,), None)
+        acc[key] = val
+        acc_locs.graft((key,), src_locs.subtree((key,)))
+
+
+def _load(path: str, chain: tuple[str, ...]) -> tuple[dict[str, Any], Locations]:
+    data, locs = load_yaml(path)
+    acc: dict[str, Any] = {}
+    acc_locs = Locations(path)
+    acc_locs.values[()] = locs.locate(())
+    errors = []
+    here = os.path.realpath(path)
+    for ext, where in _extends_list(data, locs):
+        base = os.path.normpath(os.path.join(os.path.dirname(path), ext))
+        if os.path.realpath(base) in chain + (here,):
+            errors.append(locs.error(where, f"'extends' cycle: {ext} is already being loaded"))
+            continue
+        if len(chain) >= MAX_EXTENDS_DEPTH:
+            errors.append(locs.error(where, f"'extends' chain deeper than {MAX_EXTENDS_DEPTH} files"))
+            continue
+        if not Path(base).is_file():
+            errors.append(locs.error(where, f"extended file not found: {base}"))
+            continue
+        try:
+            base_data, base_locs = _load(base, chain + (here,))
+            validate_model(base_data, base_locs, SkillSpec)  # errors stay in the file that has them
+        except SpecErrors as exc:
+            errors.extend(exc.errors)
+            continue
+        merge_into(acc, acc_locs, base_data, base_locs, own=False)
+    if errors:
+        raise SpecErrors(errors)
+    merge_into(acc, acc_locs, data, locs, own=True)
+    return acc, acc_locs
+
+
+def load_skill_document(path: str | Path) -> tuple[SkillSpec, Locations]:
+    """Read ``path`` and its ``extends`` chain, merge, validate the models (not yet the node registry).
+
+    Raises :class:`SpecErrors`; the returned :class:`Locations` point into whichever file defined each value.
+    """
+    data, locs = _load(str(path), ())
+    return validate_model(data, locs, SkillSpec), locs

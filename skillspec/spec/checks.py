@@ -1,0 +1,273 @@
+"""Static checks of a merged :class:`SkillSpec` against the node registry (compile-time checks).
+
+The registry is injected (spec must not import the primitives package): ``leaf_types`` is the leaf
+catalog (type_id -> object with ``type_id``, ``kind`` ('action'|'condition') and a pydantic ``args``
+model) and ``manifests`` are the runtime's built-in node manifests (controls, decorators, leaves).
+
+Every problem becomes an :class:`Issue` with a path into the skill document; nothing stops at the first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import pydantic
+
+from skillspec.runtime.ports import NodeKind, NodeManifest, blackboard_key, coerce
+from skillspec.spec.base import Issue, did_you_mean
+from skillspec.spec.fsm import ACTION_GUARDS, FsmSpec
+from skillspec.spec.parameters import parse_ref, resolve_refs
+from skillspec.spec.skill import SkillSpec
+from skillspec.spec.tree import TreeNodeSpec
+from skillspec.spec.validation import issues_from_validation
+
+PathTuple = tuple[str | int, ...]
+_KIND_WORD = {NodeKind.CONTROL: "control", NodeKind.DECORATOR: "decorator", NodeKind.ACTION: "action",
+              NodeKind.CONDITION: "condition", NodeKind.SUBTREE: "subtree"}
+
+
+class LeafTypeInfo(Protocol):
+    """What the checker needs to know about a leaf type (satisfied by primitives.catalog.LeafType)."""
+
+    type_id: str
+    kind: str
+    args: type[pydantic.BaseModel]
+
+
+@dataclass(frozen=True)
+class LeafInstance:
+    """A leaf ready to bind: instance (or type) name, its type, kind and validated, resolved ``args``."""
+
+    name: str
+    type_id: str
+    kind: str
+    args: pydantic.BaseModel
+
+
+class SkillChecker:
+    """Runs every static check once (:meth:`check`) and resolves leaves for the compiler (:meth:`leaf`)."""
+
+    def __init__(self, skill: SkillSpec, leaf_types: Mapping[str, LeafTypeInfo],
+                 manifests: Mapping[str, NodeManifest]):
+        self.skill = skill
+        self.leaf_types = leaf_types
+        self.manifests = manifests
+        self.issues: list[Issue] = []
+        self._cache: dict[str, LeafInstance | None] = {}
+
+    # ---- leaves ---------------------------------------------------------------------------------
+    def _section(self, name: str) -> str:
+        return "primitives" if name in self.skill.primitives else "conditions"
+
+    def leaf(self, ref: str, ports: Mapping[str, Any] | None = None, at: PathTuple = ()) -> LeafInstance | None:
+        """Resolve an instance name or leaf type id with optional port overrides; None (and issues) if bad."""
+        ports = dict(ports or {})
+        if not ports and ref in self._cache:
+            return self._cache[ref]
+        found = self.skill.instance(ref)
+        sources: dict[str, PathTuple] = {k: (*at, k) for k in ports}
+        if found is not None:
+            section = self._section(ref)
+            _, inst = found
+            type_id = inst.type or ref
+            raw = {**inst.args, **ports}
+            for k in inst.args:
+                sources.setdefault(k, (section, ref, k))
+            home: PathTuple = (section, ref)
+            lt = self.leaf_types.get(type_id)
+            if lt is None:
+                self.issues.append(Issue((section, ref, "type") if inst.type else home,
+                                         f"unknown leaf type '{type_id}'{did_you_mean(type_id, self.leaf_types)}"))
+                return None
+        elif ref in self.leaf_types:
+            lt, type_id, raw, home = self.leaf_types[ref], ref, ports, at
+        else:
+            return None
+        resolved: dict[str, Any] = {}
+        for k, v in raw.items():
+            resolved[k], bad = resolve_refs(v, self.skill.parameters, sources[k])
+            self.issues.extend(bad)
+        try:
+            args = lt.args.model_validate(resolved)
+        except pydantic.ValidationError as exc:
+            for i in issues_from_validation(exc, resolved, lt.args):
+                where = sources[i.path[0]] + i.path[1:] if i.path and i.path[0] in sources else home
+                self.issues.append(Issue(where, f"{type_id}: {i.message}", i.key))
+            result = None
+        else:
+            result = LeafInstance(ref, type_id, lt.kind, args)
+        if not ports:
+            self._cache[ref] = result
+        return result
+
+    def _leaf_kind(self, ref: str) -> str | None:
+        found = self.skill.instance(ref)
+        if found is not None:
+            return found[0]
+        lt = self.leaf_types.get(ref)
+        return lt.kind if lt is not None else None
+
+    def _known_names(self) -> list[str]:
+        return [*self.skill.primitives, *self.skill.conditions, *self.leaf_types, *self.manifests]
+
+    def _expect_leaf(self, ref: str, want: str, path: PathTuple, what: str) -> None:
+        kind = self._leaf_kind(ref)
+        if kind is None:
+            if want == "condition":
+                pool = [*self.skill.conditions, *(t for t, v in self.leaf_types.items() if v.kind == want)]
+            else:
+                pool = [*self.skill.primitives, *(t for t, v in self.leaf_types.items() if v.kind == want)]
+            self.issues.append(Issue(path, f"unknown {want} '{ref}'{did_you_mean(ref, pool)}"))
+        elif kind != want:
+            self.issues.append(Issue(path, f"'{ref}' is {'an' if kind == 'action' else 'a'} {kind}; {what} "
+                                     f"must be {'an' if want == 'action' else 'a'} {want}"))
+        else:
+            self.leaf(ref)
+
+    # ---- whole skill ------------------------------------------------------------------------------
+    def check(self) -> list[Issue]:
+        """All problems of the skill (also kept in ``self.issues``)."""
+        s = self.skill
+        for section, want in (("primitives", "action"), ("conditions", "condition")):
+            for name, inst in getattr(s, section).items():
+                if name in self.manifests:
+                    self.issues.append(Issue((section, name), f"'{name}' is a built-in node type; "
+                                             "choose another instance name", key=True))
+                if section == "conditions" and name in s.primitives:
+                    self.issues.append(Issue((section, name), f"duplicate name '{name}': already a primitive",
+                                             key=True))
+                lt = self.leaf_types.get(inst.type or name)
+                if lt is not None and lt.kind != want:
+                    self.issues.append(Issue((section, name, "type") if inst.type else (section, name),
+                                             f"'{lt.type_id}' is a {lt.kind} type; {section} need {want} types"))
+                    continue
+                self.leaf(name)
+        if s.success.condition is not None:
+            self._expect_leaf(s.success.condition, "condition", ("success", "condition"), "a success condition")
+        for i, c in enumerate(s.failure.conditions):
+            self._expect_leaf(c, "condition", ("failure", "conditions", i), "a failure condition")
+        if s.tree is not None:
+            names: dict[str, PathTuple] = {}
+            for node in s.tree.walk():
+                self._check_node(node, ("tree", *node.path), names)
+        if s.fsm is not None:
+            self._check_fsm(s.fsm)
+        return self.issues
+
+    def _check_node(self, node: TreeNodeSpec, path: PathTuple, names: dict[str, PathTuple]) -> None:
+        if node.name is not None:
+            if node.name in names:
+                self.issues.append(Issue((*path, "name"), f"duplicate node name '{node.name}'"))
+            names[node.name] = path
+        t = node.type
+        n = len(node.children)
+        if self._leaf_kind(t) is not None:
+            if n:
+                self.issues.append(Issue(path, f"'{t}' is a leaf ({self._leaf_kind(t)}) and takes no children, "
+                                         f"got {n}", key=True))
+            self.leaf(t, node.ports, path)
+            return
+        manifest = self.manifests.get(t)
+        if manifest is None:
+            self.issues.append(Issue(path, f"unknown node '{t}'{did_you_mean(t, self._known_names())}", key=True))
+            return
+        if manifest.kind is NodeKind.SUBTREE:
+            self.issues.append(Issue(path, "SubTree is not supported in YAML skills yet", key=True))
+            return
+        lo, hi = manifest.min_children, manifest.max_children
+        if n < lo or (hi is not None and n > hi):
+            want = (f"exactly {lo}" if lo == hi else f"at least {lo}" if hi is None else f"{lo} to {hi}")
+            noun = "child" if (hi == 1 or (lo == 1 and hi is None)) else "children"
+            self.issues.append(Issue(path, f"{t} is a {_KIND_WORD[manifest.kind]} and takes {want} {noun}, "
+                                     f"got {n}", key=True))
+        self._check_ports(t, manifest, node.ports, path)
+
+    def _check_ports(self, t: str, manifest: NodeManifest, ports: Mapping[str, Any], path: PathTuple) -> None:
+        for name, value in ports.items():
+            spec = manifest.ports.get(name)
+            if spec is None:
+                self.issues.append(Issue((*path, name), f"{t} has no port '{name}'"
+                                         f"{did_you_mean(name, manifest.ports)}", key=True))
+                continue
+            if blackboard_key(value, name) is not None:
+                continue
+            if parse_ref(value) is not None:
+                value, bad = resolve_refs(value, self.skill.parameters, (*path, name))
+                self.issues.extend(bad)
+                if bad:
+                    continue
+            problem = port_type_problem(value, spec.type)
+            if problem:
+                self.issues.append(Issue((*path, name), f"port '{name}' of {t} {problem}"))
+        for name, spec in manifest.ports.items():
+            if name not in ports and not spec.has_default:
+                self.issues.append(Issue(path, f"{t} needs port '{name}'", key=True))
+
+    def _check_fsm(self, fsm: FsmSpec) -> None:
+        states = fsm.states
+        if fsm.initial not in states:
+            self.issues.append(Issue(("fsm", "initial"), f"unknown initial state '{fsm.initial}'"
+                                     f"{did_you_mean(fsm.initial, states)}"))
+        edges: dict[str, set[str]] = {n: set() for n in states}
+        for name, st in states.items():
+            base: PathTuple = ("fsm", "states", name)
+            if st.action is not None:
+                self._expect_leaf(st.action, "action", (*base, "action"), "a state's action")
+            for i, tr in enumerate(st.transitions):
+                tp = (*base, "transitions", i)
+                if tr.when is not None and tr.when not in ACTION_GUARDS:
+                    self._expect_leaf(tr.when, "condition", (*tp, "when"), "a transition guard")
+                if tr.to not in states:
+                    self.issues.append(Issue((*tp, "to"), f"unknown state '{tr.to}'{did_you_mean(tr.to, states)}"))
+                else:
+                    edges[name].add(tr.to)
+        terminals = {n for n, st in states.items() if st.terminal is not None}
+        if not any(st.terminal == "success" for st in states.values()):
+            self.issues.append(Issue(("fsm", "states"), "the FSM has no terminal state with 'terminal: success'"))
+        if fsm.initial in states:
+            reached = _closure({fsm.initial}, edges)
+            for n in states:
+                if n not in reached:
+                    self.issues.append(Issue(("fsm", "states", n), f"state '{n}' is unreachable from the initial "
+                                             f"state '{fsm.initial}'", key=True))
+        reverse: dict[str, set[str]] = {n: set() for n in states}
+        for a, targets in edges.items():
+            for b in targets:
+                reverse[b].add(a)
+        can_end = _closure(terminals, reverse)
+        for n in states:
+            if n not in can_end:
+                self.issues.append(Issue(("fsm", "states", n), f"state '{n}' has no path to a terminal state "
+                                         "(the skill could never end)", key=True))
+
+
+def _closure(start: set[str], edges: Mapping[str, set[str]]) -> set[str]:
+    seen, todo = set(start), list(start)
+    while todo:
+        for nxt in edges.get(todo.pop(), ()):
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return seen
+
+
+def port_type_problem(value: Any, tp: type) -> str | None:
+    """Why ``value`` is not acceptable for a port of type ``tp`` (None if acceptable)."""
+    try:
+        v = coerce(value, tp)
+    except (ValueError, TypeError, KeyError):
+        return f"expects {getattr(tp, '__name__', tp)}, got {value!r}"
+    ok = {int: lambda x: isinstance(x, int) and not isinstance(x, bool),
+          float: lambda x: isinstance(x, int | float) and not isinstance(x, bool),
+          bool: lambda x: isinstance(x, bool), str: lambda x: isinstance(x, str)}.get(tp)
+    if ok is not None and not ok(v):
+        return f"expects {tp.__name__}, got {value!r}"
+    return None
+
+
+def check_skill(skill: SkillSpec, leaf_types: Mapping[str, LeafTypeInfo],
+                manifests: Mapping[str, NodeManifest]) -> list[Issue]:
+    """All static problems of ``skill`` (empty list = compiles)."""
+    return SkillChecker(skill, leaf_types, manifests).check()
