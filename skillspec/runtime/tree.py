@@ -89,10 +89,15 @@ class Tree:
         return status
 
     def halt(self) -> None:
-        """Halt every running node; the whole tree returns to IDLE."""
+        """Halt the tree like BT.CPP ``haltTree``: halt the root, then every node, then reset.
+
+        Visiting every node matters: a node can be RUNNING under an IDLE parent (e.g. an
+        action that returned SKIPPED after RUNNING keeps its RUNNING status).
+        """
         root = self.root
-        if root.status == 1:
-            root.halt()
+        root.halt()
+        for node in self._nodes:
+            node.halt()
         root.status = 0
 
     # -- introspection -----------------------------------------------------------------------
