@@ -4,11 +4,13 @@ one control structure (``tree`` or ``fsm``). This is the single source of truth 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, Literal
 
+import pydantic
 from pydantic import ConfigDict, Field, model_validator
 
-from skillspec.spec.base import StrictModel, si
+from skillspec.spec.base import StrictModel, did_you_mean, si
 from skillspec.spec.fsm import FsmSpec
 from skillspec.spec.parameters import Parameter
 from skillspec.spec.tree import TreeNodeSpec
@@ -97,6 +99,23 @@ class SkillSpec(StrictModel):
     def kind(self) -> Literal["tree", "fsm", "abstract"]:
         """Which control structure this skill uses."""
         return "tree" if self.tree is not None else "fsm" if self.fsm is not None else "abstract"
+
+    def with_parameter_values(self, values: Mapping[str, float | list[float]]) -> SkillSpec:
+        """A copy with parameter values replaced; raises ValueError for unknown names or out-of-box values."""
+        params = dict(self.parameters)
+        problems: list[str] = []
+        for name, value in values.items():
+            if name not in params:
+                problems.append(f"unknown parameter '{name}'{did_you_mean(name, params)}")
+                continue
+            try:
+                params[name] = Parameter.model_validate({**params[name].model_dump(), "value": value})
+            except pydantic.ValidationError as exc:
+                problems.extend(f"parameter '{name}': {e['msg'].removeprefix('Value error, ')}"
+                                for e in exc.errors(include_url=False))
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self.model_copy(update={"parameters": params})
 
     def instance(self, name: str) -> tuple[Literal["action", "condition"], InstanceSpec] | None:
         """The primitive or condition instance called ``name``, if any."""
