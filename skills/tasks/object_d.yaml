@@ -1,0 +1,45 @@
+# Object D (paper Fig. 1d): 37 mm key, flat blade with a warding ridge, ~0.1 mm slot clearance.
+# Lengths m, angles rad, times s. Task frame: hole top-centre, z into the hole.
+name: object_d
+description: Key 37 mm long (blade 8 x 2.4 mm + ridge 3 x 1 mm) in a 6-box keyway, 0.1 mm total clearance.
+peg:
+  type: key
+  blade_width: 0.008
+  blade_thickness: 0.0024
+  ridge_width: 0.003
+  ridge_height: 0.001
+  length: 0.037
+hole:
+  clearance: 0.0001
+  depth: 0.020
+  chamfer: 0.0004
+  wall_thickness: 0.015
+  nominal_pose:
+    position: [0.5, 0.0, 0.12]
+    rpy: [3.141592653589793, 0.0, 0.0]
+uncertainty:
+  kind: uniform_ring
+  lateral_radius: [0.0002, 0.0006]
+  angular_std: [0.0, 0.0, 0.002]
+  angular_max: 0.005
+start:
+  height: 0.010
+friction:
+  sliding: 0.3
+  torsional: 0.005
+  rolling: 0.0001
+physics:
+  control_period: 0.001
+  substeps: 1
+  solref: [0.002, 1.0]
+  solimp: [0.99, 0.999, 0.0001, 0.5, 2.0]
+  margin: 0.0
+  ccd_tolerance: 1.0e-12
+  ccd_iterations: 50
+  cone: elliptic
+  impratio: 1.0
+  iterations: 50
+  tolerance: 1.0e-10
+  noslip_iterations: 0
+  integrator: Euler
+time_limit: 15.0

@@ -1,0 +1,173 @@
+"""Peg and hole geometry as unions of convex primitives, derived from a TaskSpec.
+
+Pure numpy, no MuJoCo: each function returns a list of :class:`Prim` in a declared frame, and the scene
+builder turns them into MjSpec geoms. Keeping geometry separate makes the clearance auditable.
+
+Frames:
+    * peg prims are in the TCP frame: origin at the peg tip centre, z along the peg axis pointing out of the
+      tip (the insertion direction), so the peg occupies z in [-length, 0];
+    * hole prims are in the task frame: origin at the hole's top-centre, z into the hole, so the walls
+      occupy z in [0, depth] and the bottom plate starts at z = depth.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from skillspec.spec.task import CuboidPeg, CylinderPeg, KeyPeg, TaskSpec
+
+KEY_BOW_SIZE = (0.024, 0.004, 0.020)
+"""Full size of the key bow (the part the gripper holds, above the blade), m."""
+
+CIRCLE_SEGMENTS = 32
+"""Vertices per ring of the truncated-cone tip of a round peg."""
+
+
+@dataclass(frozen=True)
+class Prim:
+    """One convex primitive.
+
+    Attributes:
+        name: geom name suffix.
+        kind: 'box' (size = half extents, m), 'cylinder' (size = radius, half length, 0; m) or
+            'mesh' (convex hull of ``vertices``, m, given in the parent frame; pos/quat unused).
+        size: see kind.
+        pos: centre in the parent frame, m.
+        quat: orientation (w, x, y, z) in the parent frame.
+        vertices: (n, 3) mesh vertices, m.
+    """
+
+    name: str
+    kind: str
+    size: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    vertices: np.ndarray | None = field(default=None, compare=False)
+
+
+def _zquat(angle: float) -> tuple[float, float, float, float]:
+    return (math.cos(angle / 2), 0.0, 0.0, math.sin(angle / 2))
+
+
+def _frustum(name: str, top: np.ndarray, bottom: np.ndarray, z_top: float) -> Prim:
+    """Convex tip piece: polygon ``top`` (n, 2) at z = z_top, polygon ``bottom`` at z = 0 (the tip)."""
+    verts = np.vstack(
+        [np.column_stack([top, np.full(len(top), z_top)]), np.column_stack([bottom, np.zeros(len(bottom))])]
+    )
+    return Prim(name=name, kind="mesh", vertices=verts)
+
+
+def _rect(hx: float, hy: float, cy: float = 0.0) -> np.ndarray:
+    return np.array([[hx, hy + cy], [-hx, hy + cy], [-hx, -hy + cy], [hx, -hy + cy]])
+
+
+def _prism_with_tip(name: str, hx: float, hy: float, cy: float, length: float, chamfer: float) -> list[Prim]:
+    """A box of cross-section 2hx x 2hy centred at (0, cy), z in [-length, 0], tip edges bevelled 45 deg."""
+    body_len = length - chamfer
+    prims = [Prim(name, "box", (hx, hy, body_len / 2), (0.0, cy, -chamfer - body_len / 2))]
+    if chamfer > 0:
+        prims.append(_frustum(name + "_tip", _rect(hx, hy, cy), _rect(hx - chamfer, hy - chamfer, cy), -chamfer))
+    return prims
+
+
+def peg_prims(task: TaskSpec) -> list[Prim]:
+    """Convex pieces of the peg in the TCP frame (tip at the origin, peg along -z)."""
+    peg, ch = task.peg, task.hole.chamfer
+    if isinstance(peg, CuboidPeg):
+        return _prism_with_tip("peg", peg.size_x / 2, peg.size_y / 2, 0.0, peg.length, ch)
+    if isinstance(peg, CylinderPeg):
+        r, body_len = peg.diameter / 2, peg.length - ch
+        prims = [Prim("peg", "cylinder", (r, body_len / 2, 0.0), (0.0, 0.0, -ch - body_len / 2))]
+        if ch > 0:
+            a = np.linspace(0.0, 2 * math.pi, CIRCLE_SEGMENTS, endpoint=False)
+            ring = np.column_stack([np.cos(a), np.sin(a)])
+            prims.append(_frustum("peg_tip", r * ring, (r - ch) * ring, -ch))
+        return prims
+    if isinstance(peg, KeyPeg):
+        prims = _prism_with_tip("peg", peg.blade_width / 2, peg.blade_thickness / 2, 0.0, peg.length, ch)
+        prims += _prism_with_tip(
+            "peg_ridge",
+            peg.ridge_width / 2,
+            peg.ridge_height / 2,
+            peg.blade_thickness / 2 + peg.ridge_height / 2,
+            peg.length,
+            ch,
+        )
+        bx, by, bz = KEY_BOW_SIZE
+        prims.append(Prim("peg_bow", "box", (bx / 2, by / 2, bz / 2), (0.0, 0.0, -peg.length - bz / 2)))
+        return prims
+    raise ValueError(f"unknown peg type {type(peg).__name__}")
+
+
+def peg_total_length(task: TaskSpec) -> float:
+    """Distance from the top of the peg (where the gripper holds it) to the tip, m."""
+    extra = KEY_BOW_SIZE[2] if isinstance(task.peg, KeyPeg) else 0.0
+    return task.peg.length + extra
+
+
+@dataclass(frozen=True)
+class WallFace:
+    """One inner face of the hole: the material lies on the +normal side of the plane n.p = offset.
+
+    Attributes:
+        normal_angle: direction of the outward normal n in the task xy plane, rad.
+        offset: distance of the face plane from the hole axis along n, m.
+        span: (u0, u1) extent of the face along u = (-n_y, n_x), m.
+    """
+
+    normal_angle: float
+    offset: float
+    span: tuple[float, float]
+
+
+def hole_faces(task: TaskSpec) -> list[WallFace]:
+    """Inner faces of the hole cross-section (peg cross-section grown by clearance / 2 per face)."""
+    peg, g, w = task.peg, task.hole.clearance / 2, task.hole.wall_thickness
+    if isinstance(peg, CuboidPeg):
+        hx, hy = peg.size_x / 2 + g, peg.size_y / 2 + g
+        # Faces extend by the wall thickness so that the corners are closed by overlap.
+        return [
+            WallFace(0.0, hx, (-(hy + w), hy + w)),
+            WallFace(math.pi, hx, (-(hy + w), hy + w)),
+            WallFace(math.pi / 2, hy, (-(hx + w), hx + w)),
+            WallFace(-math.pi / 2, hy, (-(hx + w), hx + w)),
+        ]
+    if isinstance(peg, CylinderPeg):
+        n, r = peg.ring_segments, peg.diameter / 2 + g
+        # Apothem r = peg radius + gap: the clearance is exact at each face centre. The half span reaches
+        # the outer radius so adjacent boxes overlap; beyond the polygon vertex a face lies outside the hole.
+        half = (r + w) * math.tan(math.pi / n)
+        return [WallFace(2 * math.pi * k / n, r, (-half, half)) for k in range(n)]
+    if isinstance(peg, KeyPeg):
+        bw, bt, rw, rh = peg.blade_width / 2 + g, peg.blade_thickness / 2, peg.ridge_width / 2 + g, peg.ridge_height
+        y_lo, y_sh, y_cap = bt + g, bt + g, bt + rh + g
+        return [
+            WallFace(-math.pi / 2, y_lo, (-(bw + w), bw + w)),  # -y face, u = +x
+            WallFace(0.0, bw, (-(y_lo + w), y_cap + w)),  # +x face, u = +y
+            WallFace(math.pi, bw, (-(y_cap + w), y_lo + w)),  # -x face, u = -y
+            WallFace(math.pi / 2, y_sh, (rw, bw + w)),  # +y left shoulder, u = -x: x in [-(bw+w), -rw]
+            WallFace(math.pi / 2, y_sh, (-(bw + w), -rw)),  # +y right shoulder: x in [rw, bw+w]
+            WallFace(math.pi / 2, y_cap, (-(bw + w), bw + w)),  # cap over the ridge (overlaps shoulders)
+        ]
+    raise ValueError(f"unknown peg type {type(peg).__name__}")
+
+
+def hole_prims(task: TaskSpec) -> list[Prim]:
+    """Boxes of the hole block in the task frame: one wall per face plus a bottom plate."""
+    depth, w = task.hole.depth, task.hole.wall_thickness
+    prims = []
+    reach = 0.0
+    for i, f in enumerate(hole_faces(task)):
+        n = np.array([math.cos(f.normal_angle), math.sin(f.normal_angle)])
+        u = np.array([-n[1], n[0]])
+        u0, u1 = f.span
+        c = n * (f.offset + w / 2) + u * (u0 + u1) / 2
+        prims.append(
+            Prim(f"hole_wall{i}", "box", (w / 2, (u1 - u0) / 2, depth / 2), (c[0], c[1], depth / 2), _zquat(f.normal_angle))
+        )
+        reach = max(reach, f.offset + w, abs(u0), abs(u1))
+    prims.append(Prim("hole_bottom", "box", (reach, reach, w / 2), (0.0, 0.0, depth + w / 2)))
+    return prims

@@ -1,0 +1,487 @@
+"""MuJoCo backend: a torque-controlled Franka Panda holding a peg over a tight-clearance hole, at 1 kHz.
+
+The scene is built with MjSpec from the example-robot-data URDF plus the task's peg and hole geometry,
+compiled once per task (cached), and reset per episode by moving the hole (a mocap body) to its sampled
+true pose. The loop mirrors libfranka: ``step(tau)`` applies the (rate- and magnitude-limited) joint
+torques for one control period and returns what a Franka would report.
+
+Step order (mj_step1/mj_step2 split): the state returned by ``reset``/``step`` has its position and
+velocity stages computed (mj_step1), so kinematics, M and the bias are consistent with q, dq; ``step``
+then runs mj_step2 with the new torque and mj_step1 at the new state.
+
+Estimated external wrench (``wrench_ext_hat``): like Franka's O_F_ext_hat_K it comes from joint torques
+and the model only: tau_ext = M(q) qdd + h(q, qd) - tau_J with qdd finite-differenced from joint
+velocities, mapped to the TCP by the least-squares inverse of J^T. It is the wrench the *environment
+applies to the TCP* (base frame), one control period old. MuJoCo's contact forces are used only for
+``contact_wrench_true`` (same convention), for logging and tests.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from skillspec.backends.base import RobotState
+from skillspec.backends.geometry import Prim, hole_prims, peg_prims, peg_total_length
+from skillspec.backends.panda_model import (
+    ARM_JOINTS,
+    HAND_BODY,
+    PEG_GRASP_Z,
+    Q_HOME,
+    build_pinocchio_model,
+    mesh_dir,
+    panda_urdf_text,
+)
+from skillspec.spec.task import TaskSpec, pose_matrix
+
+TORQUE_LIMIT = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
+"""Franka joint torque limits, Nm."""
+TORQUE_RATE_LIMIT = 1000.0
+"""Franka joint torque rate limit, Nm/s."""
+DIVERGED_JOINT_SPEED = 50.0
+"""Joint speed that can only come from a numerical blow-up, rad/s (Franka's limit is 2.6 rad/s)."""
+TCP_FRAME = "tcp"
+INV_TORQUE_LIMIT = 1.0 / TORQUE_LIMIT
+_TWIST_ORDER = np.array([3, 4, 5, 0, 1, 2])
+
+
+class SimulationDiverged(RuntimeError):
+    """The physics produced non-finite or absurd values (or MuJoCo reset itself after a bad acceleration)."""
+
+
+@dataclass
+class CompiledTask:
+    """Everything that depends on the task geometry and physics but not on the episode seed."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    pin_model: pin.Model
+    tcp_site: int
+    peg_body: int
+    hole_mocap: int
+    peg_geoms: np.ndarray
+    hole_geoms: np.ndarray
+    q_start: np.ndarray
+    root_body: int  # body whose subtree com cfrc_ext refers to
+
+
+# --------------------------------------------------------------------------------- scene building
+
+
+def _add_prims(spec: mujoco.MjSpec, body: mujoco.MjsBody, prims: list[Prim], task: TaskSpec, density: float) -> None:
+    ph, fr = task.physics, task.friction
+    for p in prims:
+        kw = dict(
+            name=p.name,
+            friction=[fr.sliding, fr.torsional, fr.rolling],
+            solref=list(ph.solref),
+            solimp=list(ph.solimp),
+            margin=ph.margin,
+            gap=0.0,
+            contype=1,
+            conaffinity=1,
+            condim=6 if fr.torsional > 0 or fr.rolling > 0 else 3,
+            density=density,
+        )
+        if p.kind == "mesh":
+            spec.add_mesh(name=p.name + "_mesh", uservert=np.asarray(p.vertices, float).ravel().tolist())
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=p.name + "_mesh", **kw)
+        else:
+            gtype = mujoco.mjtGeom.mjGEOM_BOX if p.kind == "box" else mujoco.mjtGeom.mjGEOM_CYLINDER
+            body.add_geom(type=gtype, size=list(p.size), pos=list(p.pos), quat=list(p.quat), **kw)
+
+
+def build_scene_spec(task: TaskSpec) -> mujoco.MjSpec:
+    """MjSpec of Panda + peg (welded in the hand) + hole block (mocap body) with the task's physics."""
+    spec = mujoco.MjSpec.from_string(panda_urdf_text())
+    spec.meshdir = mesh_dir()
+    spec.compiler.fusestatic = False  # keep panda_hand as a body to attach the peg to
+    spec.compiler.discardvisual = False  # keep the (non-colliding) link meshes for viewers
+    ph = task.physics
+    # The arm never touches the hole in this task; robot-robot/robot-world contacts would only cost time.
+    for g in spec.geoms:
+        g.contype = 0
+        g.conaffinity = 0
+    arm = [j for j in spec.joints if j.name in ARM_JOINTS]
+    for j, damp, arma in zip(arm, ph.joint_damping, ph.joint_armature, strict=True):
+        j.damping = [damp, 0.0, 0.0]  # mujoco 4: polynomial coefficients, [0] is linear
+        j.armature = arma
+        j.frictionloss = 0.0
+
+    opt = spec.option
+    opt.timestep = ph.timestep
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if ph.cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
+    opt.impratio = ph.impratio
+    opt.iterations = ph.iterations
+    opt.tolerance = ph.tolerance
+    opt.noslip_iterations = ph.noslip_iterations
+    opt.ccd_tolerance = ph.ccd_tolerance
+    opt.ccd_iterations = ph.ccd_iterations
+    opt.integrator = {
+        "Euler": mujoco.mjtIntegrator.mjINT_EULER,
+        "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+        "RK4": mujoco.mjtIntegrator.mjINT_RK4,
+    }[ph.integrator]
+
+    hand = spec.body(HAND_BODY)
+    peg = hand.add_body(name="peg", pos=[0.0, 0.0, PEG_GRASP_Z + peg_total_length(task)])
+    _add_prims(spec, peg, peg_prims(task), task, ph.peg_density)
+    peg.add_site(name=TCP_FRAME, pos=[0.0, 0.0, 0.0], size=[0.002, 0.002, 0.002])
+
+    nominal = task.hole.nominal_pose.matrix()
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, nominal[:3, :3].ravel())
+    hole = spec.worldbody.add_body(name="hole", mocap=True, pos=nominal[:3, 3].tolist(), quat=quat.tolist())
+    _add_prims(spec, hole, hole_prims(task), task, 1000.0)
+    return spec
+
+
+def _peg_inertia_in_tcp(model: mujoco.MjModel, body: int) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass (kg), com (3,) m and inertia about the com (3, 3) kg m^2 of ``body`` in its own frame."""
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, model.body_iquat[body])
+    rot = rot.reshape(3, 3)
+    return float(model.body_mass[body]), model.body_ipos[body].copy(), rot @ np.diag(model.body_inertia[body]) @ rot.T
+
+
+def solve_ik(
+    pin_model: pin.Model, frame: str, target: np.ndarray, q_seed: np.ndarray, iters: int = 300
+) -> np.ndarray:
+    """Joint configuration (7,) rad putting ``frame`` at the 4x4 ``target`` (damped least squares).
+
+    Raises:
+        RuntimeError: if it does not converge to 1e-9 m / rad or leaves the joint limits.
+    """
+    data = pin_model.createData()
+    fid = pin_model.getFrameId(frame)
+    goal = pin.SE3(target[:3, :3], target[:3, 3])
+    q = q_seed.copy()
+    for _ in range(iters):
+        pin.framesForwardKinematics(pin_model, data, q)
+        err = pin.log6(data.oMf[fid].actInv(goal)).vector  # in the frame (LOCAL)
+        if np.linalg.norm(err) < 1e-10:
+            break
+        jac = pin.computeFrameJacobian(pin_model, data, q, fid, pin.ReferenceFrame.LOCAL)
+        dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-8 * np.eye(6), err)
+        # Secondary task: stay near the seed posture (keeps the solution away from joint limits).
+        dq += 0.1 * (np.eye(7) - np.linalg.pinv(jac) @ jac) @ (q_seed - q)
+        q = pin.integrate(pin_model, q, dq)
+    if np.linalg.norm(err) > 1e-9:
+        raise RuntimeError(f"IK did not converge (residual {np.linalg.norm(err):.2e})")
+    if np.any(q < pin_model.lowerPositionLimit) or np.any(q > pin_model.upperPositionLimit):
+        raise RuntimeError("IK solution outside the joint limits")
+    return q
+
+
+def start_pose(task: TaskSpec) -> np.ndarray:
+    """4x4 TCP start pose: above the nominal hole by ``start.height``, axes aligned with the task frame."""
+    offset = np.eye(4)
+    offset[:3, 3] = [task.start.lateral[0], task.start.lateral[1], -task.start.height]
+    return task.hole.nominal_pose.matrix() @ offset
+
+
+def compile_task(task: TaskSpec) -> CompiledTask:
+    """Compile the MuJoCo scene and the matching Pinocchio model of ``task``, and solve the start IK."""
+    model = build_scene_spec(task).compile()
+    peg_body = model.body("peg").id
+    mass, com, inertia = _peg_inertia_in_tcp(model, peg_body)
+    pin_model = build_pinocchio_model(
+        model.dof_armature[:7].copy(), peg_total_length(task), mass, com, inertia, TCP_FRAME
+    )
+    q_start = solve_ik(pin_model, TCP_FRAME, start_pose(task), Q_HOME)
+    gbody = model.geom_bodyid
+    hole_body = model.body("hole").id
+    return CompiledTask(
+        model=model,
+        data=mujoco.MjData(model),
+        pin_model=pin_model,
+        tcp_site=model.site(TCP_FRAME).id,
+        peg_body=peg_body,
+        hole_mocap=int(model.body_mocapid[hole_body]),
+        peg_geoms=np.flatnonzero(gbody == peg_body),
+        hole_geoms=np.flatnonzero(gbody == hole_body),
+        q_start=q_start,
+        root_body=int(model.body_rootid[peg_body]),
+    )
+
+
+def offset_transform(lateral: np.ndarray, angular: np.ndarray) -> np.ndarray:
+    """4x4 offset of the true task frame in the nominal one: translation (dx, dy, 0) m, rotation rpy rad."""
+    return pose_matrix((float(lateral[0]), float(lateral[1]), 0.0), tuple(float(a) for a in angular))
+
+
+# ------------------------------------------------------------------------------------------ backend
+
+
+class MujocoFrankaBackend:
+    """The Backend protocol on MuJoCo: ``reset(task, seed)``, then ``step(tau)`` every control period.
+
+    Args:
+        contact_wrench: compute ``contact_wrench_true`` each step (mj_rnePostConstraint when in contact).
+
+    Attributes:
+        dt: control period, s.
+        pin_model: Pinocchio model matching the current task's robot + peg (for the controller).
+        tcp_frame: name of the TCP frame in ``pin_model``.
+        hole_frame_nominal / hole_frame_true: 4x4 task frames (hole top-centre, z into the hole), base frame.
+        limit_violations: steps on which the torque ('torque') or its rate ('torque_rate') was clipped.
+        hole_offset: sampled (dx, dy) m and (rx, ry, rz) rad of the true hole in the nominal task frame.
+    """
+
+    tcp_frame = TCP_FRAME
+
+    def __init__(self, contact_wrench: bool = True):
+        self.contact_wrench = contact_wrench
+        self._cache: dict[str, CompiledTask] = {}
+        self._c: CompiledTask | None = None
+        self.task: TaskSpec | None = None
+        self.dt = 0.001
+        self.hole_frame_nominal = np.eye(4)
+        self.hole_frame_true = np.eye(4)
+        self.hole_offset: tuple[np.ndarray, np.ndarray] = (np.zeros(2), np.zeros(3))
+        self.limit_violations = {"torque": 0, "torque_rate": 0}
+        self._tau_prev = np.zeros(7)
+        self._tau = np.zeros(7)
+        self._dq_prev = np.zeros(7)
+        self._qdd = np.zeros(7)
+        self._mqdd = np.zeros(7)
+        self._jac = np.zeros((6, 7))
+        self._jacp = self._jac[:3]  # contiguous views: mj_jacSite writes straight into the 6x7 Jacobian
+        self._jacr = self._jac[3:]
+        self._jjt = np.zeros((6, 6))
+        self._rhs = np.zeros(6)
+        self._vel = np.zeros(6)
+        self._wrench_hat = np.zeros(6)
+        self._wrench_true = np.zeros(6)
+        self._tau_j = np.zeros(7)
+        self._rate_step = TORQUE_RATE_LIMIT * self.dt
+        self._rate_step_sq = self._rate_step**2
+        self._inv_dt = 1.0 / self.dt
+        self._nsub = 1
+        self._steps = 0
+
+    # --- properties ---------------------------------------------------------------------------------
+
+    @property
+    def compiled(self) -> CompiledTask:
+        """The compiled scene of the current task (after reset)."""
+        if self._c is None:
+            raise RuntimeError("call reset(task, seed) first")
+        return self._c
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        """Current MuJoCo model."""
+        return self.compiled.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """Current MuJoCo data."""
+        return self.compiled.data
+
+    @property
+    def pin_model(self) -> pin.Model:
+        """Pinocchio model of the arm + peg of the current task."""
+        return self.compiled.pin_model
+
+    # --- episode ------------------------------------------------------------------------------------
+
+    def compile(self, task: TaskSpec) -> CompiledTask:
+        """Compiled scene for ``task`` (cached by the task's content)."""
+        key = task.model_dump_json()
+        if key not in self._cache:
+            self._cache[key] = compile_task(task)
+        return self._cache[key]
+
+    def reset(self, task: TaskSpec, seed: int) -> RobotState:
+        """Start an episode: true hole pose sampled from ``task.uncertainty`` with ``seed``, arm at the start.
+
+        The arm starts at rest with the peg tip at the task's start pose above the *nominal* hole; the
+        previous torque (for the rate limit) is the gravity torque, as if the robot had been holding still.
+        """
+        c = self.compile(task)
+        self._c, self.task = c, task
+        m, d = c.model, c.data
+        mujoco.mj_resetData(m, d)
+        self.dt = task.physics.control_period
+        self._nsub = task.physics.substeps
+        self._rate_step = TORQUE_RATE_LIMIT * self.dt
+        self._rate_step_sq = self._rate_step**2
+        self._inv_dt = 1.0 / self.dt
+        rng = np.random.default_rng(seed)
+        lateral, angular = task.uncertainty.sample(rng)
+        self.hole_offset = (lateral, angular)
+        self.hole_frame_nominal = task.hole.nominal_pose.matrix()
+        self.hole_frame_true = self.hole_frame_nominal @ offset_transform(lateral, angular)
+        self.set_hole_pose(self.hole_frame_true)
+        d.qpos[:7] = c.q_start
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        self.limit_violations = {"torque": 0, "torque_rate": 0}
+        self._tau_prev[:] = d.qfrc_bias[:7]  # = g(q) at rest
+        self._tau_j[:] = self._tau_prev
+        self._dq_prev[:] = 0.0
+        self._wrench_hat[:] = 0.0
+        self._wrench_true[:] = 0.0
+        self._steps = 0
+        return self._state()
+
+    def set_hole_pose(self, frame: np.ndarray) -> None:
+        """Move the hole block so its task frame is the 4x4 ``frame`` (takes effect at the next step1)."""
+        c = self.compiled
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(frame[:3, :3]).ravel())
+        c.data.mocap_pos[c.hole_mocap] = frame[:3, 3]
+        c.data.mocap_quat[c.hole_mocap] = quat
+
+    # --- 1 kHz loop ---------------------------------------------------------------------------------
+
+    def _limit(self, tau: np.ndarray) -> np.ndarray:
+        """Clip the torque rate then the magnitude (Franka limits), counting violating steps.
+
+        Fast path: a 2-norm bound implies every component is within its limit, so the usual in-limit
+        command costs two dot products instead of element-wise comparisons.
+        """
+        out = self._tau
+        np.subtract(tau, self._tau_prev, out=out)
+        if not out.dot(out) <= self._rate_step_sq:  # also catches NaN
+            if not np.all(np.isfinite(out)):
+                raise SimulationDiverged(f"non-finite torque command at t = {self.data.time:.3f} s: {tau}")
+            if np.abs(out).max() > self._rate_step:
+                self.limit_violations["torque_rate"] += 1
+                np.clip(out, -self._rate_step, self._rate_step, out=out)
+        out += self._tau_prev
+        scaled = out * INV_TORQUE_LIMIT
+        if not scaled.dot(scaled) <= 1.0 and np.any(np.abs(out) > TORQUE_LIMIT):
+            self.limit_violations["torque"] += 1
+            np.clip(out, -TORQUE_LIMIT, TORQUE_LIMIT, out=out)
+        return out
+
+    def step(self, tau: np.ndarray) -> RobotState:
+        """Apply joint torques ``tau`` (7,), Nm, for one control period; return the new state.
+
+        The torque is rate-limited (1000 Nm/s) then clipped to the joint limits; ``state.tau_cmd`` is what
+        was applied. Raises:
+            SimulationDiverged: non-finite torque or state, absurd joint speed, or a MuJoCo auto-reset.
+        """
+        c = self._c
+        m, d = c.model, c.data
+        tau_cmd = self._limit(tau)
+        d.qfrc_applied[:7] = tau_cmd
+        tau_j = self._tau_j
+        np.add(tau_cmd, d.qfrc_passive[:7], out=tau_j)  # link-side torque: actuator minus joint damping
+        t_expected = d.time + self.dt
+        for i in range(self._nsub):
+            mujoco.mj_step2(m, d)
+            if i + 1 < self._nsub:
+                mujoco.mj_step1(m, d)
+        self._estimate(tau_j)
+        mujoco.mj_step1(m, d)
+        self._tau_prev[:] = tau_cmd
+        self._steps += 1
+        # MuJoCo silently resets to qpos0 after a bad acceleration: time going back reveals it.
+        qv = d.qvel
+        if not (abs(d.time - t_expected) < 1e-9 and qv.dot(qv) < DIVERGED_JOINT_SPEED**2):
+            raise SimulationDiverged(
+                f"simulation diverged at step {self._steps} (t = {t_expected:.3f} s, max |dq| = "
+                f"{np.abs(qv).max():.3g} rad/s); check solref/timestep and torques"
+            )
+        return self._state()
+
+    def _estimate(self, tau_j: np.ndarray) -> None:
+        """External wrench from joint torques + model (Franka-like) and from contacts (ground truth).
+
+        Called after mj_step2, while M, h and the kinematics still belong to the state before the step.
+        """
+        c = self._c
+        m, d = c.model, c.data
+        qdd = self._qdd
+        qv = d.qvel[:7]
+        np.subtract(qv, self._dq_prev, out=qdd)
+        qdd *= self._inv_dt
+        self._dq_prev[:] = qv
+        mqdd = self._mqdd
+        mujoco.mj_mulM(m, d, mqdd, qdd)
+        mqdd += d.qfrc_bias[:7]
+        mqdd -= tau_j  # tau_ext = M qdd + h - tau_J
+        jac = self._jac
+        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, c.tcp_site)
+        # least-squares (J^T)^+ tau_ext = (J J^T)^-1 J tau_ext, by a 6x6 Cholesky in C
+        jjt = self._jjt
+        mujoco.mju_mulMatMatT(jjt, jac, jac)
+        mujoco.mju_cholFactor(jjt, 0.0)
+        rhs = self._rhs
+        mujoco.mju_mulMatVec(rhs, jac, mqdd)
+        mujoco.mju_cholSolve(self._wrench_hat, jjt, rhs)
+        if self.contact_wrench:
+            if d.ncon:
+                mujoco.mj_rnePostConstraint(m, d)
+                cf = d.cfrc_ext[c.peg_body]
+                ref = d.subtree_com[c.root_body]
+                wt = self._wrench_true
+                wt[:3] = cf[3:]
+                wt[3:] = cf[:3] + np.cross(ref - d.site_xpos[c.tcp_site], cf[3:])
+            elif self._wrench_true.any():
+                self._wrench_true[:] = 0.0
+
+    def _state(self) -> RobotState:
+        c = self._c
+        d = c.data
+        vel = self._vel
+        mujoco.mj_objectVelocity(c.model, d, mujoco.mjtObj.mjOBJ_SITE, c.tcp_site, vel, 0)
+        return RobotState(
+            d.time,
+            d.qpos[:7].copy(),
+            d.qvel[:7].copy(),
+            self._tau_j.copy(),
+            self._tau_prev.copy(),
+            d.site_xpos[c.tcp_site].copy(),
+            d.site_xmat[c.tcp_site].reshape(3, 3),  # reshape of a slice copies
+            vel[_TWIST_ORDER],  # MuJoCo gives (rot, lin); RobotState wants (lin, rot)
+            self._wrench_hat.copy(),
+            self._wrench_true.copy(),
+        )
+
+    # --- helpers ------------------------------------------------------------------------------------
+
+    def tcp_in_hole(self, true: bool = True) -> np.ndarray:
+        """Peg-tip position (3,) in the true (or nominal) task frame, m; z is the insertion depth."""
+        frame = self.hole_frame_true if true else self.hole_frame_nominal
+        p = self.data.site_xpos[self.compiled.tcp_site]
+        return frame[:3, :3].T @ (p - frame[:3, 3])
+
+    def insertion_depth(self) -> float:
+        """Peg-tip depth below the true hole's top surface along the hole axis, m (negative: above)."""
+        return float(self.tcp_in_hole(True)[2])
+
+    def penetration(self) -> float:
+        """Deepest peg-hole interpenetration among the current contacts, m (0 when none)."""
+        d = self.data
+        if d.ncon == 0:
+            return 0.0
+        return max(0.0, -float(np.min(d.contact.dist[: d.ncon])))
+
+
+def quat_to_mat(quat: np.ndarray) -> np.ndarray:
+    """(w, x, y, z) quaternion to a 3x3 rotation matrix."""
+    out = np.zeros(9)
+    mujoco.mju_quat2Mat(out, quat)
+    return out.reshape(3, 3)
+
+
+__all__ = [
+    "TORQUE_LIMIT",
+    "TORQUE_RATE_LIMIT",
+    "CompiledTask",
+    "MujocoFrankaBackend",
+    "SimulationDiverged",
+    "build_scene_spec",
+    "compile_task",
+    "offset_transform",
+    "solve_ik",
+    "start_pose",
+]
+

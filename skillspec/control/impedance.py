@@ -1,0 +1,187 @@
+"""Cartesian impedance control with feed-forward wrench (paper Eq. 2) and the residual wrench (Eq. 8-9).
+
+    tau = J^T [F_ff + K e + D (xd_d - xd) + Lambda xdd_d] + C(q, qd) qd + g(q) + N^T tau_0
+
+* J: TCP Jacobian in the base frame (LOCAL_WORLD_ALIGNED: linear velocity of the TCP point, angular
+  velocity, both in base axes). e = [x_d - x; log(R_d R^T)] (rotation error from rotation matrices).
+* C qd + g is the joint-space bias (Franka's example adds Coriolis; the real robot adds gravity, in
+  simulation we must). It replaces Eq. 2's task-space mu * xd_d term exactly.
+* Lambda = (J M^-1 J^T)^-1; D defaults to 2 sqrt(K_i Lambda_ii) (critical per axis).
+* tau_0 = K_n (q_n - q) - D_n qd is a posture torque; N^T = I - J^T Lambda J M^-1 is the dynamically
+  consistent nullspace projector, so the posture produces no TCP force (it does not fight the task).
+
+Per tick: M^-1 (ABA-based), C qd + g (RNEA) and the frame Jacobian from Pinocchio, Lambda applied by a
+6x6 Cholesky solve (Eigen's LLT via eigenpy, part of pinocchio); no matrix inverse in the hot path.
+This package is a leaf: numpy + pinocchio only.
+"""
+
+from __future__ import annotations
+
+import eigenpy  # pinocchio's Eigen bindings: a 6x6 Cholesky without numpy.linalg's call overhead
+import numpy as np
+import pinocchio as pin
+
+from skillspec.control.command import ImpedanceCommand
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_LOCAL = pin.ReferenceFrame.LOCAL
+
+
+class CartesianImpedanceController:
+    """Torque from an :class:`ImpedanceCommand` and the measured state, using a Pinocchio model.
+
+    Args:
+        pin_model: Pinocchio model of the arm with the held object (e.g. ``backend.pin_model``).
+        tcp_frame: name of the frame the impedance acts on (the peg tip).
+    """
+
+    def __init__(self, pin_model: pin.Model, tcp_frame: str = "tcp"):
+        if not pin_model.existFrame(tcp_frame):
+            raise ValueError(f"frame '{tcp_frame}' not in the Pinocchio model")
+        self.model = pin_model
+        self.data = pin_model.createData()
+        self.frame_id = pin_model.getFrameId(tcp_frame)
+        nv = pin_model.nv
+        self._q = np.full(nv, np.nan)  # configuration the cached terms belong to
+        self._dq = np.full(nv, np.nan)
+        self._err = np.zeros(6)
+        self._force = np.zeros(6)
+        self._tau = np.zeros(nv)
+        self._llt = eigenpy.LLT(np.eye(6))
+        self.jacobian = np.zeros((6, nv))
+        """Last TCP Jacobian (6, 7), base axes (LOCAL_WORLD_ALIGNED)."""
+        self.minv = np.zeros((nv, nv))
+        """Last inverse joint-space inertia M^-1 (7, 7)."""
+        self.nle = np.zeros(nv)
+        """Last C(q, qd) qd + g(q) (7,), Nm."""
+        self.j_minv = np.zeros((6, nv))
+        self.lambda_inv = np.eye(6)
+        """Last J M^-1 J^T (6, 6)."""
+        self.pose = pin.SE3.Identity()
+        """Last TCP pose (pinocchio SE3, base frame)."""
+
+    # --- model terms ------------------------------------------------------------------------------
+
+    def update_terms(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Compute M^-1, C qd + g, the TCP pose and Jacobian and Lambda^-1 = J M^-1 J^T at (q, dq).
+
+        Three Pinocchio passes (ABA-based M^-1, RNEA bias, frame Jacobian); cheaper than computeAllTerms
+        followed by an inversion, and the controller never needs M itself.
+        """
+        model, data = self.model, self.data
+        self.minv = pin.computeMinverse(model, data, q)
+        self.nle = pin.nonLinearEffects(model, data, q, dq)
+        self.jacobian = pin.computeFrameJacobian(model, data, q, self.frame_id, _LWA)
+        self.pose = pin.updateFramePlacement(model, data, self.frame_id)
+        self.j_minv = self.jacobian @ self.minv
+        self.lambda_inv = self.j_minv @ self.jacobian.T
+        self._q[:] = q
+        self._dq[:] = dq
+
+    @property
+    def lambda_(self) -> np.ndarray:
+        """Task-space inertia Lambda = (J M^-1 J^T)^-1 (6, 6) of the last update (not used in the hot path)."""
+        return np.linalg.inv(self.lambda_inv)
+
+    def _ensure_terms(self, q: np.ndarray, dq: np.ndarray) -> None:
+        if not (np.array_equal(q, self._q) and np.array_equal(dq, self._dq)):
+            self.update_terms(q, dq)
+
+    def _solve_lambda_inv(self, x: np.ndarray) -> np.ndarray:
+        """Lambda @ x, i.e. solve (J M^-1 J^T) y = x by Cholesky (6x6, in C++)."""
+        self._llt.compute(self.lambda_inv)
+        return self._llt.solve(x)
+
+    # --- control law ------------------------------------------------------------------------------
+
+    def torque(self, state: object, cmd: ImpedanceCommand) -> np.ndarray:
+        """Joint torques (7,), Nm, for the measured ``state`` (a RobotState) and the set-point ``cmd``.
+
+        Uses the model's own TCP pose (from q) rather than state.ee_* so the law is self-consistent.
+        Written for speed (about 25 small numpy ops): it runs every millisecond.
+        """
+        q, dq = state.q, state.dq  # type: ignore[attr-defined]
+        self.update_terms(q, dq)
+        j, pose = self.jacobian, self.pose
+        err = self._err
+        err[:3] = cmd.position_d - pose.translation
+        err[3:] = pin.log3(cmd.rotation_d @ pose.rotation.T)
+        k = cmd.stiffness
+        # Critical damping per axis with the apparent mass 1 / (J M^-1 J^T)_ii.
+        d = 2.0 * np.sqrt(k / self.lambda_inv.diagonal()) if cmd.damping is None else cmd.damping
+        force = k * err
+        force += d * (cmd.velocity_d - j @ dq)
+        force += cmd.wrench_ff
+        kn = cmd.nullspace_stiffness
+        tau0 = (-2.0 * np.sqrt(kn)) * dq
+        if cmd.q_nullspace is not None:
+            tau0 += kn * (cmd.q_nullspace - q)
+        # Nullspace: N^T tau0 = tau0 - J^T Lambda J M^-1 tau0; Eq. 2's Lambda xdd_d shares the same solve.
+        x = self.j_minv @ tau0
+        if cmd.accel_d is not None:
+            x -= cmd.accel_d
+        force -= self._solve_lambda_inv(x)
+        tau = j.T @ force
+        tau += tau0
+        tau += self.nle
+        return tau
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """Gravity torque g(q) (7,), Nm."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def tcp_pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """TCP position (3,) m and rotation (3, 3) from forward kinematics."""
+        data = pin.Data(self.model)  # separate data: does not disturb the cached terms
+        pin.framesForwardKinematics(self.model, data, q)
+        oMf = data.oMf[self.frame_id]
+        return oMf.translation.copy(), oMf.rotation.copy()
+
+    # --- Eq. 8-9 ----------------------------------------------------------------------------------
+
+    def robot_wrench(self, state: object) -> np.ndarray:
+        """[F_r; tau_r] = J_body^-T (tau_m - C qd - g) (6,), N and Nm, TCP (body) frame (Eq. 8).
+
+        The wrench the robot exerts on the held object, from the measured joint torques ``state.tau_J``.
+        """
+        q, dq = state.q, state.dq  # type: ignore[attr-defined]
+        self._ensure_terms(q, dq)
+        jb = pin.getFrameJacobian(self.model, self.data, self.frame_id, _LOCAL)
+        tau = state.tau_J - self.nle  # type: ignore[attr-defined]
+        # J_body^-T as the least-squares pseudo-inverse of J_body^T: (J J^T)^-1 J tau.
+        return np.linalg.solve(jb @ jb.T, jb @ tau)
+
+    def residual_wrench(self, state: object) -> np.ndarray:
+        """F_res = F_r - F_ext (6,), N and Nm, TCP (body) frame; z is the insertion direction (Eq. 9).
+
+        F_ext is the estimated wrench the object exerts on the environment, i.e. minus
+        ``state.wrench_ext_hat`` (the environment's wrench on the TCP, base frame) rotated into the TCP
+        frame; F_res is then the unbalanced wrench that accelerates the peg (zero in static contact).
+        """
+        f_r = self.robot_wrench(state)
+        rot = self.pose.rotation
+        w = state.wrench_ext_hat  # type: ignore[attr-defined]
+        f_ext = -np.concatenate([rot.T @ w[:3], rot.T @ w[3:]])
+        return f_r - f_ext
+
+
+def lissajous_wrench(
+    t: float,
+    amplitude: np.ndarray,
+    frequency: np.ndarray,
+    phase: np.ndarray,
+) -> np.ndarray:
+    """Wiggle feed-forward of paper Eq. 3: F_i = a_i sin(2 pi f_i t + phi_i), z constant.
+
+    Args:
+        t: time since the wiggle started, s.
+        amplitude: (6,) [a_x, a_y, a_z, a_rx, a_ry, a_rz], N and Nm (a_z is the constant push).
+        frequency: (6,) Hz; entry 2 (z) is ignored.
+        phase: (6,) rad; entry 2 (z) is ignored.
+
+    Returns:
+        (6,) wrench, N and Nm, in the frame the amplitudes are given in.
+    """
+    w = amplitude * np.sin(2.0 * np.pi * frequency * t + phase)
+    w[2] = amplitude[2]
+    return w
