@@ -14,7 +14,7 @@ from typing import Any
 
 from skillspec.io.errors import SpecError, SpecErrors, format_path
 from skillspec.io.skill_loader import load_skill_document
-from skillspec.io.yaml_reader import Locations
+from skillspec.io.yaml_reader import Locations, load_yaml, validate_model
 from skillspec.primitives.catalog import CATALOG, LeafType
 from skillspec.runtime import (
     ON_FAILURE,
@@ -32,12 +32,13 @@ from skillspec.runtime.ports import NodeManifest, blackboard_key
 from skillspec.spec.base import Issue
 from skillspec.spec.checks import LeafInstance, SkillChecker
 from skillspec.spec.parameters import parse_ref, resolve_refs
+from skillspec.spec.run_config import RunConfig
 from skillspec.spec.skill import SkillSpec
 from skillspec.spec.tree import TreeNodeSpec
 
 BindLeaf = Callable[[LeafInstance], Any]
 
-__all__ = ["BindLeaf", "LeafInstance", "check", "compile_skill", "load_skill", "runtime_manifests"]
+__all__ = ["BindLeaf", "LeafInstance", "check", "compile_skill", "load_run", "load_skill", "runtime_manifests"]
 
 
 def runtime_manifests(factory: NodeFactory | None = None,
@@ -69,6 +70,30 @@ def load_skill(path: str | Path, *, factory: NodeFactory | None = None,
     skill, locs = load_skill_document(path)
     check(skill, factory=factory, leaf_types=leaf_types, locations=locs)
     return skill
+
+
+def load_run(path: str | Path, *, factory: NodeFactory | None = None,
+             leaf_types: Mapping[str, LeafType] = CATALOG) -> tuple[RunConfig, SkillSpec]:
+    """Load a run config: ``(config with skill/task paths resolved, checked skill with `set` applied)``.
+
+    Missing files and bad overrides are located in the run config; skill errors in the skill file.
+    """
+    data, locs = load_yaml(path)
+    run = validate_model(data, locs, RunConfig).resolved(Path(path).parent)
+    missing = [locs.error((field,), f"file not found: {getattr(run, field)}")
+               for field in ("skill", "task") if not Path(getattr(run, field)).is_file()]
+    if missing:
+        raise SpecErrors(missing)
+    skill = load_skill(run.skill, factory=factory, leaf_types=leaf_types)
+    bad = []
+    for name, value in run.set.items():
+        try:
+            skill = skill.with_parameter_values({name: value})
+        except ValueError as exc:
+            bad.append(locs.error(("set", name), str(exc).removeprefix(f"parameter '{name}': ")))
+    if bad:
+        raise SpecErrors(bad)
+    return run, skill
 
 
 def _callbacks(bound: Any, leaf: LeafInstance) -> tuple[Callable[..., Any], Callable[..., Any], Any]:

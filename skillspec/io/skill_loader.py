@@ -16,10 +16,11 @@ cycles and chains deeper than :data:`MAX_EXTENDS_DEPTH` are errors.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from skillspec.io.errors import SpecErrors
+from skillspec.io.errors import SpecError, SpecErrors
 from skillspec.io.yaml_reader import Locations, load_yaml, validate_model
 from skillspec.spec.skill import SkillSpec
 
@@ -93,10 +94,31 @@ def _load(path: str, chain: tuple[str, ...]) -> tuple[dict[str, Any], Locations]
     return acc, acc_locs
 
 
-def load_skill_document(path: str | Path) -> tuple[SkillSpec, Locations]:
-    """Read ``path`` and its ``extends`` chain, merge, validate the models (not yet the node registry).
-
-    Raises :class:`SpecErrors`; the returned :class:`Locations` point into whichever file defined each value.
-    """
+def load_yaml_skill_document(path: str | Path) -> tuple[SkillSpec, Locations]:
+    """Read a YAML skill and its ``extends`` chain, merge, validate the models (not the node registry)."""
     data, locs = _load(str(path), ())
     return validate_model(data, locs, SkillSpec), locs
+
+
+SkillReader = Callable[[str | Path], tuple[SkillSpec, Locations]]
+
+#: file suffix -> reader; the XML reader registers ``.xml`` with :func:`register_skill_reader`
+SKILL_READERS: dict[str, SkillReader] = {".yaml": load_yaml_skill_document, ".yml": load_yaml_skill_document}
+
+
+def register_skill_reader(suffix: str, reader: SkillReader) -> None:
+    """Make :func:`load_skill_document` read files ending in ``suffix`` (e.g. ``.xml``) with ``reader``."""
+    SKILL_READERS[suffix.lower()] = reader
+
+
+def load_skill_document(path: str | Path) -> tuple[SkillSpec, Locations]:
+    """Read a skill file of any registered format into a model-validated SkillSpec and its Locations.
+
+    Raises :class:`SpecErrors`; the Locations point into whichever file defined each value.
+    """
+    reader = SKILL_READERS.get(Path(path).suffix.lower())
+    if reader is None:
+        known = ", ".join(sorted(SKILL_READERS))
+        raise SpecErrors([SpecError(str(path), 0, 0, "", f"unknown skill file type '{Path(path).suffix}' "
+                                    f"(expected {known})")])
+    return reader(path)

@@ -1,0 +1,86 @@
+"""``skillspec`` command line.
+
+One typer app; every module ``skillspec/cli/cmd_*.py`` is discovered at start-up and must define
+``register(app: typer.Typer) -> None`` that adds its commands. Adding a command group (run, plot,
+compare, convert, tune, ...) is therefore a new file, with no edit to this one or another command's.
+Command modules should import heavy dependencies (mujoco, matplotlib) inside the command functions, so
+``skillspec validate`` stays fast.
+
+Errors: :class:`~skillspec.io.errors.SpecErrors` escaping a command are printed as located errors with
+exit code 1; any other exception prints a one-line "internal error" with exit 1 (set SKILLSPEC_DEBUG=1
+for the traceback). Usage errors exit 2 (click's convention).
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import pkgutil
+import sys
+import traceback
+
+import typer
+
+from skillspec.cli.output import console, err_console, print_errors
+from skillspec.io.errors import SpecErrors
+
+app = typer.Typer(
+    name="skillspec",
+    help="Robot skills as validated YAML/XML specs, compiled to 1 kHz behavior trees or FSMs.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+_registered = False
+
+
+def _register_commands() -> None:
+    global _registered
+    if _registered:
+        return
+    _registered = True
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        if not info.name.startswith("cmd_"):
+            continue
+        try:
+            module = importlib.import_module(f"{__name__}.{info.name}")
+            module.register(app)
+        except Exception as exc:  # a broken command module must not take the others down
+            err_console.print(f"warning: command module {info.name} not loaded: {exc}", markup=False)
+            if os.environ.get("SKILLSPEC_DEBUG"):
+                traceback.print_exc()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Console-script entry point; returns (and exits with) the process exit code."""
+    _register_commands()
+    try:
+        app(args=argv, prog_name="skillspec")
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        if argv is not None:
+            return code
+        sys.exit(code)
+    except SpecErrors as exc:
+        print_errors(exc.errors)
+        code = 1
+    except KeyboardInterrupt:
+        err_console.print("interrupted", markup=False)
+        code = 130
+    except Exception as exc:
+        if os.environ.get("SKILLSPEC_DEBUG"):
+            traceback.print_exc()
+        err_console.print(f"skillspec: internal error: {type(exc).__name__}: {exc}", markup=False)
+        err_console.print("please report this at the project's issue tracker "
+                          "(run with SKILLSPEC_DEBUG=1 for the traceback)", markup=False)
+        code = 1
+    if argv is None:
+        sys.exit(code)
+    return code
+
+
+_register_commands()
+
+__all__ = ["app", "console", "main"]

@@ -1,0 +1,160 @@
+"""JSON Schemas of the file formats, generated from the pydantic models (never written by hand).
+
+The skill schema is the model's schema with two file-form refinements the models cannot express alone:
+tree nodes in their ``{Type: body}`` file syntax (one entry per known node type, for editor completion),
+and primitive/condition instances typed by their leaf type's ``args`` model. Numbers may everywhere be
+written as ``$param`` references. Other writers (e.g. the XSD) register with :func:`register_schema`.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import pydantic
+
+from skillspec.runtime.ports import NodeKind, NodeManifest
+from skillspec.spec.parameters import REF_RE
+from skillspec.spec.run_config import RunConfig
+from skillspec.spec.skill import SkillSpec
+from skillspec.spec.tree import RESERVED_KEYS
+
+SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
+REF_SCHEMA = {"type": "string", "pattern": REF_RE.pattern, "description": "parameter reference $name or $name[i]"}
+_PORT_TYPES = {int: "integer", float: "number", bool: "boolean", str: "string"}
+
+
+class LeafTypeLike:  # documentation only: anything with type_id, kind, args, description
+    type_id: str
+    kind: str
+    args: type[pydantic.BaseModel]
+    description: str
+
+
+def _allow_refs(schema: Any) -> Any:
+    """Let every number/integer in ``schema`` also be a ``$param`` reference."""
+    if isinstance(schema, list):
+        return [_allow_refs(s) for s in schema]
+    if not isinstance(schema, dict):
+        return schema
+    out = {k: _allow_refs(v) for k, v in schema.items()}
+    if out.get("type") in ("number", "integer"):
+        meta = {k: out.pop(k) for k in ("description", "title", "default", "x-unit") if k in out}
+        return {**meta, "anyOf": [out, REF_SCHEMA]}
+    return out
+
+
+def _inline(schema: dict[str, Any]) -> dict[str, Any]:
+    """Resolve local ``$defs`` references of a small model schema (args models are flat)."""
+    defs = schema.pop("$defs", {})
+
+    def walk(s: Any) -> Any:
+        if isinstance(s, dict):
+            if "$ref" in s and s["$ref"].startswith("#/$defs/"):
+                return walk(copy.deepcopy(defs[s["$ref"].split("/")[-1]]))
+            return {k: walk(v) for k, v in s.items()}
+        if isinstance(s, list):
+            return [walk(v) for v in s]
+        return s
+
+    return walk(schema)
+
+
+def _args_properties(leaf: LeafTypeLike) -> dict[str, Any]:
+    return _allow_refs(_inline(leaf.args.model_json_schema()).get("properties", {}))
+
+
+def _instance_schema(leaf: LeafTypeLike, *, type_required: bool) -> dict[str, Any]:
+    props = {"type": {"const": leaf.type_id, "description": leaf.description}, **_args_properties(leaf)}
+    out: dict[str, Any] = {"type": "object", "properties": props, "additionalProperties": False,
+                           "description": leaf.description}
+    if type_required:
+        out["required"] = ["type"]
+    return out
+
+
+def _instances(leaf_types: Mapping[str, LeafTypeLike], kind: str) -> dict[str, Any]:
+    leaves = [lt for lt in leaf_types.values() if lt.kind == kind]
+    return {"type": "object",
+            "properties": {lt.type_id: _instance_schema(lt, type_required=False) for lt in leaves},
+            "additionalProperties": {"anyOf": [_instance_schema(lt, type_required=True) for lt in leaves]}}
+
+
+def _node_body(ports: dict[str, Any], composite: bool, description: str) -> dict[str, Any]:
+    node = {"$ref": "#/$defs/TreeNode"}
+    mapping: dict[str, Any] = {"type": "object", "properties": {"name": {"type": "string"}, **ports},
+                               "additionalProperties": False}
+    if composite:
+        mapping["properties"]["children"] = {"type": "array", "items": node}
+        mapping["properties"]["child"] = node
+        return {"description": description, "anyOf": [{"type": "array", "items": node}, mapping]}
+    return {"description": description, "anyOf": [{"type": "null"}, mapping]}
+
+
+def tree_node_schema(leaf_types: Mapping[str, LeafTypeLike], manifests: Mapping[str, NodeManifest]) -> dict:
+    """Schema of one tree node in file form (recursive through ``#/$defs/TreeNode``)."""
+    bodies: dict[str, Any] = {}
+    for m in manifests.values():
+        if m.kind is NodeKind.SUBTREE:
+            continue
+        ports = {n: ({"type": [_PORT_TYPES[p.type], "string"]} if p.type in _PORT_TYPES else {})
+                 | {"description": p.description} for n, p in m.ports.items() if n not in RESERVED_KEYS}
+        bodies[m.type_id] = _node_body(ports, m.kind in (NodeKind.CONTROL, NodeKind.DECORATOR), m.description)
+    for lt in leaf_types.values():
+        bodies[lt.type_id] = _node_body(_args_properties(lt), False, lt.description)
+    generic = {"description": "a primitive/condition instance, optionally with argument overrides",
+               "anyOf": [{"type": "null"}, {"type": "object"}]}
+    return {"description": "A node: 'Type' (leaf without ports) or {Type: children-list | ports-mapping}.",
+            "anyOf": [{"type": "string"},
+                      {"type": "object", "minProperties": 1, "maxProperties": 1,
+                       "properties": bodies, "additionalProperties": generic}]}
+
+
+def skill_schema(leaf_types: Mapping[str, LeafTypeLike], manifests: Mapping[str, NodeManifest]) -> dict:
+    """JSON Schema of a skill file (YAML form)."""
+    schema = SkillSpec.model_json_schema()
+    defs = schema.setdefault("$defs", {})
+    defs.pop("TreeNodeSpec", None)
+    defs["TreeNode"] = tree_node_schema(leaf_types, manifests)
+    props = schema["properties"]
+    props["tree"] = {"$ref": "#/$defs/TreeNode", "description": props["tree"].get("description", "")}
+    props["extends"] = {"description": props["extends"].get("description", ""),
+                        "anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}]}
+    props["primitives"] = {**_instances(leaf_types, "action"), "description": "Named action instances."}
+    props["conditions"] = {**_instances(leaf_types, "condition"), "description": "Named condition instances."}
+    defs.pop("InstanceSpec", None)
+    return {"$schema": SCHEMA_DIALECT, "$id": "skill.schema.json", **schema}
+
+
+def model_schema(model: type[pydantic.BaseModel], schema_id: str) -> dict:
+    """Plain JSON Schema of a model with ``$schema`` and ``$id``."""
+    return {"$schema": SCHEMA_DIALECT, "$id": schema_id, **model.model_json_schema()}
+
+
+def _task_schema() -> dict:
+    from skillspec.spec.task import TaskSpec  # owned by the backend work; imported only when needed
+
+    return model_schema(TaskSpec, "task.schema.json")
+
+
+#: file name -> text generator; ``skillspec schema --all`` writes every entry
+SCHEMA_WRITERS: dict[str, Callable[[], str]] = {}
+
+
+def register_schema(filename: str, writer: Callable[[], str]) -> None:
+    """Add a generated schema file (e.g. ``skill.xsd``) to ``skillspec schema --all``."""
+    SCHEMA_WRITERS[filename] = writer
+
+
+def dump_json(schema: dict) -> str:
+    """Stable text form of a JSON Schema (sorted keys would reorder properties; insertion order is kept)."""
+    return json.dumps(schema, indent=2, ensure_ascii=False) + "\n"
+
+
+def register_json_schemas(leaf_types: Mapping[str, LeafTypeLike], manifests: Mapping[str, NodeManifest]) -> None:
+    """Register the skill, task and run-config JSON Schemas."""
+    register_schema("skill.schema.json", lambda: dump_json(skill_schema(leaf_types, manifests)))
+    register_schema("task.schema.json", lambda: dump_json(_task_schema()))
+    register_schema("run.schema.json", lambda: dump_json(model_schema(RunConfig, "run.schema.json")))
