@@ -6,7 +6,8 @@ Tree (root Sequence at depth 1, depth 5):
              ReactiveFallback[Inserted,
                               ReactiveSequence[Fallback[Aligned, Wiggle], Push]]]
 
-Leaves are scripted Python callables, identical in every engine: Approach/Contact succeed
+Leaves are scripted Python callables, identical in every engine (each returns that engine's
+native status values; BT.CPP calls them through pybind11): Approach/Contact succeed
 on start, Inserted is always false, Aligned alternates false/true per call, Wiggle runs for
 one tick then succeeds, Push keeps running. The steady state cycles (3 ticks) through
 "Aligned false -> Wiggle running (Push halted)", "Wiggle succeeds -> Push starts" and
@@ -52,9 +53,12 @@ XML = """
 class Script:
     """Leaf scripts returning engine-native status values; optionally logs leaf events."""
 
-    def __init__(self, running: object, success: object, log: list[str] | None = None) -> None:
+    def __init__(self, running: object, success: object, true: object, false: object,
+                 log: list[str] | None = None) -> None:
         self.R = running
         self.S = success
+        self.T = true  # what a condition returns when it holds (engine-native)
+        self.F = false
         self.aligned_calls = 0
         self.log = log
 
@@ -62,15 +66,15 @@ class Script:
         if self.log is not None:
             self.log.append(e)
 
-    # conditions (return bool)
-    def inserted(self, _node: object = None) -> bool:
+    # conditions
+    def inserted(self, _node: object = None) -> object:
         self._ev("Inserted")
-        return False
+        return self.F
 
-    def aligned(self, _node: object = None) -> bool:
+    def aligned(self, _node: object = None) -> object:
         self.aligned_calls += 1
         self._ev("Aligned")
-        return not (self.aligned_calls & 1)
+        return self.F if self.aligned_calls & 1 else self.T
 
     # stateful actions
     def approach_start(self, _node: object = None) -> object:
@@ -140,8 +144,8 @@ def make_btcpp(script: Script) -> Callable[[], object]:
     f = btp.BehaviorTreeFactory()
     f.register_simple_stateful_action("Approach", script.approach_start, script.done_running, None)
     f.register_simple_stateful_action("Contact", script.contact_start, script.done_running, None)
-    f.register_simple_condition("Inserted", lambda n: btp.NodeStatus.SUCCESS if script.inserted() else btp.NodeStatus.FAILURE)
-    f.register_simple_condition("Aligned", lambda n: btp.NodeStatus.SUCCESS if script.aligned() else btp.NodeStatus.FAILURE)
+    f.register_simple_condition("Inserted", script.inserted)
+    f.register_simple_condition("Aligned", script.aligned)
     f.register_simple_stateful_action("Wiggle", script.wiggle_start, script.wiggle_running, script.wiggle_halted)
     f.register_simple_stateful_action("Push", script.push_start, script.push_running, script.push_halted)
     tree = f.create_tree_from_text(XML)
@@ -154,12 +158,12 @@ def make_py_trees(script: Script) -> Callable[[], object]:
     from py_trees.common import Status as PS
 
     class Cond(py_trees.behaviour.Behaviour):
-        def __init__(self, name: str, fn: Callable[[], bool]) -> None:
+        def __init__(self, name: str, fn: Callable[[], PS]) -> None:
             super().__init__(name)
             self.fn = fn
 
         def update(self) -> PS:
-            return PS.SUCCESS if self.fn() else PS.FAILURE
+            return self.fn()
 
     class Stateful(py_trees.behaviour.Behaviour):
         """BT.CPP StatefulActionNode semantics on py_trees hooks."""
@@ -182,8 +186,6 @@ def make_py_trees(script: Script) -> Callable[[], object]:
             if new_status == PS.INVALID and self.halted is not None:
                 self.halted()
 
-    R, S = PS.RUNNING, PS.SUCCESS
-    del R, S
     seq = py_trees.composites.Sequence("root", memory=True, children=[
         Stateful("Approach", script.approach_start, script.done_running, None),
         Stateful("Contact", script.contact_start, script.done_running, None),
@@ -199,15 +201,23 @@ def make_py_trees(script: Script) -> Callable[[], object]:
     return tree.tick
 
 
-def _status_values(engine: str) -> tuple[object, object]:
-    if engine == "skillspec":
+def _status_values(engine: str) -> tuple[object, object, object, object]:
+    """(RUNNING, SUCCESS, condition-true, condition-false) in each engine's native form."""
+    if engine.startswith("skillspec"):
         from skillspec.runtime import Status
-        return Status.RUNNING, Status.SUCCESS
+        return Status.RUNNING, Status.SUCCESS, True, False  # bool is the documented fast path
     if engine == "btcpp":
         import behaviortreepy as btp
-        return btp.NodeStatus.RUNNING, btp.NodeStatus.SUCCESS
+        S = btp.NodeStatus
+        return S.RUNNING, S.SUCCESS, S.SUCCESS, S.FAILURE
     from py_trees.common import Status as PS
-    return PS.RUNNING, PS.SUCCESS
+    return PS.RUNNING, PS.SUCCESS, PS.SUCCESS, PS.FAILURE
+
+
+def make_skillspec_traced(script: Script) -> Callable[[], object]:
+    tick = make_skillspec(script)
+    tick.__self__.enable_tracing()  # type: ignore[attr-defined]  # records every node tick
+    return tick
 
 
 ENGINES = {"skillspec": make_skillspec, "btcpp": make_btcpp, "py_trees": make_py_trees}
@@ -226,8 +236,9 @@ def event_log(engine: str, ticks: int = 12) -> list[str]:
 def time_engine(engine: str, ticks: int, repeats: int) -> float:
     """Best-of-``repeats`` mean us/tick over ``ticks`` steady-state ticks."""
     results = []
+    make = make_skillspec_traced if engine == "skillspec+trace" else ENGINES[engine]
     for _ in range(repeats):
-        tick = ENGINES[engine](Script(*_status_values(engine)))
+        tick = make(Script(*_status_values(engine)))
         for _ in range(30):  # reach the steady state
             tick()
         t0 = time.perf_counter()
@@ -252,9 +263,10 @@ def main(argv: list[str] | None = None) -> int:
 
     res = {e: time_engine(e, args.ticks if e != "py_trees" else max(args.ticks // 5, 1000), args.repeats)
            for e in ENGINES}
-    print(f"{'engine':10s} {'best us/tick':>12s} {'median':>8s}")
+    res["skillspec+trace"] = time_engine("skillspec+trace", max(args.ticks // 5, 1000), args.repeats)
+    print(f"{'engine':16s} {'best us/tick':>12s} {'median':>8s}")
     for e, (best, med) in res.items():
-        print(f"{e:10s} {best:12.3f} {med:8.3f}")
+        print(f"{e:16s} {best:12.3f} {med:8.3f}")
     s = res["skillspec"][0]
     print(f"btcpp/skillspec   = {res['btcpp'][0] / s:.2f}x  (>= 1.0 means skillspec at or below BT.CPP)")
     print(f"py_trees/skillspec = {res['py_trees'][0] / s:.2f}x  (target >= 10x)")

@@ -9,6 +9,8 @@ from .node import TreeNode
 from .status import STATUS_OF, Status
 from .tracing import Tracer
 
+_STATUS_OF = STATUS_OF  # module-level alias read on every tick
+
 
 class SimClock:
     """Simulated time in seconds; ``Tree`` advances it by ``dt`` after each tick if it owns it."""
@@ -68,16 +70,16 @@ class Tree:
     # -- running ---------------------------------------------------------------------------
     def tick_once(self) -> Status:
         """Tick the root exactly once (BT.CPP ``tickExactlyOnce``)."""
-        tracer = self.tracer
-        if tracer is not None:
-            tracer.tick_index = self.tick_count
+        if self.tracer is not None:
+            self.tracer.tick_index = self.tick_count
         s = self._root_tick()
         if s == 2 or s == 3:
             self.root.status = 0  # BT.CPP resets a completed root
         self.tick_count += 1
-        if self._own_clock is not None:
-            self._own_clock.now += self._own_clock.dt
-        return STATUS_OF[s]
+        clock = self._own_clock
+        if clock is not None:
+            clock.now += clock.dt
+        return _STATUS_OF[s]
 
     def tick_while_running(self, max_ticks: int = 1_000_000) -> Status:
         """Tick until the root is no longer RUNNING (or ``max_ticks`` is reached)."""
