@@ -120,6 +120,8 @@ def skill_schema(leaf_types: Mapping[str, LeafTypeLike], manifests: Mapping[str,
     defs["TreeNode"] = tree_node_schema(leaf_types, manifests)
     props = schema["properties"]
     props["tree"] = {"$ref": "#/$defs/TreeNode", "description": props["tree"].get("description", "")}
+    props["subtrees"] = {"type": "object", "additionalProperties": {"$ref": "#/$defs/TreeNode"},
+                         "description": props["subtrees"].get("description", "")}
     props["extends"] = {"description": props["extends"].get("description", ""),
                         "anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}]}
     props["primitives"] = {**_instances(leaf_types, "action"), "description": "Named action instances."}

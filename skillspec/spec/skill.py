@@ -76,6 +76,9 @@ class SkillSpec(StrictModel):
     failure: FailureSpec = Field(default_factory=FailureSpec)
     tree: TreeNodeSpec | None = Field(None, description="Behavior tree (exclusive with fsm).")
     fsm: FsmSpec | None = Field(None, description="Finite-state machine (exclusive with tree).")
+    subtrees: dict[str, TreeNodeSpec] = Field(
+        default_factory=dict, description="Named behavior trees run by {SubTree: {ID: name, ...}} nodes "
+        "(BT.CPP <BehaviorTree ID=...>); other ports of a SubTree node remap its blackboard.")
 
     @model_validator(mode="before")
     @classmethod
