@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from skillspec.io.errors import SpecError, SpecErrors
-from skillspec.io.yaml_reader import Locations, load_yaml, validate_model
+from skillspec.io.yaml_reader import Locations, load_yaml, read_text, validate_model
 from skillspec.spec.skill import SkillSpec
 
 NAMED_SECTIONS = ("parameters", "primitives", "conditions")
@@ -45,6 +45,10 @@ def _extends_list(data: dict[str, Any], locs: Locations) -> list[tuple[str, tupl
 def merge_into(acc: dict[str, Any], acc_locs: Locations, src: dict[str, Any], src_locs: Locations,
                *, own: bool) -> None:
     """Merge ``src`` over ``acc`` in place (see module docstring); ``own`` = src is the file itself."""
+    if any(k in src for k in CONTROL_SECTIONS):  # a control structure replaces the inherited one
+        for other in CONTROL_SECTIONS:
+            acc.pop(other, None)
+            acc_locs.graft((other,), None)
     for key, val in src.items():
         if key in OWN_FIELDS and not own:
             continue
@@ -55,10 +59,6 @@ def merge_into(acc: dict[str, Any], acc_locs: Locations, src: dict[str, Any], sr
                 acc[key][name] = entry
                 acc_locs.graft((key, name), src_locs.subtree((key, name)))
             continue
-        if key in CONTROL_SECTIONS:
-            for other in CONTROL_SECTIONS:
-                acc.pop(other, None)
-                acc_locs.graft((other,), None)
         acc[key] = val
         acc_locs.graft((key,), src_locs.subtree((key,)))
 
@@ -116,6 +116,8 @@ def load_skill_document(path: str | Path) -> tuple[SkillSpec, Locations]:
 
     Raises :class:`SpecErrors`; the Locations point into whichever file defined each value.
     """
+    if not Path(path).is_file():
+        read_text(path)  # raises the located "cannot read" / "is a directory" error
     reader = SKILL_READERS.get(Path(path).suffix.lower())
     if reader is None:
         known = ", ".join(sorted(SKILL_READERS))

@@ -241,21 +241,23 @@ class _Builder:
         return root
 
 
+def _position(raw: bytes, offset: int) -> tuple[int, int]:
+    """1-based (line, column) of a byte offset."""
+    return raw.count(b"\n", 0, offset) + 1, offset - (raw.rfind(b"\n", 0, offset) + 1) + 1
+
+
 def _decode(raw: bytes, file: str) -> str:
+    nul = raw.find(b"\x00")
+    if nul >= 0:
+        line, col = _position(raw, nul)
+        raise SpecErrors([SpecError(file, line, col, "", "file contains NUL bytes; is this a binary file?")])
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = raw.count(b"\n", 0, exc.start) + 1
-        col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        line, col = _position(raw, exc.start)
         raise SpecErrors([SpecError(file, line, col, "", f"not UTF-8 text (byte 0x{raw[exc.start]:02x}); "
                                     "is this a binary file?")]) from None
-    text = text.removeprefix("\ufeff")
-    nul = text.find("\x00")
-    if nul >= 0:
-        line = text.count("\n", 0, nul) + 1
-        col = nul - (text.rfind("\n", 0, nul) + 1) + 1
-        raise SpecErrors([SpecError(file, line, col, "", "file contains NUL bytes; is this a binary file?")])
-    return text
+    return text.removeprefix("\ufeff")
 
 
 def read_text(path: str | Path, *, max_bytes: int = MAX_BYTES) -> str:

@@ -86,13 +86,18 @@ class SkillChecker:
         else:
             return None
         resolved: dict[str, Any] = {}
+        unresolved: set[str] = set()
         for k, v in raw.items():
             resolved[k], bad = resolve_refs(v, self.skill.parameters, sources[k])
             self.issues.extend(bad)
+            if bad:
+                unresolved.add(k)
         try:
             args = lt.args.model_validate(resolved)
         except pydantic.ValidationError as exc:
             for i in issues_from_validation(exc, resolved, lt.args):
+                if i.path and i.path[0] in unresolved:
+                    continue  # already reported as a bad reference
                 where = sources[i.path[0]] + i.path[1:] if i.path and i.path[0] in sources else home
                 self.issues.append(Issue(where, f"{type_id}: {i.message}", i.key))
             result = None
@@ -223,6 +228,8 @@ class SkillChecker:
                     self.issues.append(Issue((*tp, "to"), f"unknown state '{tr.to}'{did_you_mean(tr.to, states)}"))
                 else:
                     edges[name].add(tr.to)
+        if any(tr.to not in states for st in states.values() for tr in st.transitions):
+            return  # graph checks would only repeat the unknown-target errors
         terminals = {n for n, st in states.items() if st.terminal is not None}
         if not any(st.terminal == "success" for st in states.values()):
             self.issues.append(Issue(("fsm", "states"), "the FSM has no terminal state with 'terminal: success'"))

@@ -10,7 +10,7 @@ from typing import Any, Literal
 import pydantic
 from pydantic import ConfigDict, Field, model_validator
 
-from skillspec.spec.base import StrictModel, did_you_mean, si
+from skillspec.spec.base import StrictModel, did_you_mean, field_error, si
 from skillspec.spec.fsm import FsmSpec
 from skillspec.spec.parameters import Parameter
 from skillspec.spec.tree import TreeNodeSpec
@@ -90,9 +90,9 @@ class SkillSpec(StrictModel):
     @model_validator(mode="after")
     def _one_control_structure(self) -> SkillSpec:
         if self.tree is not None and self.fsm is not None:
-            raise ValueError("a skill has either 'tree' or 'fsm', not both")
+            raise field_error(("fsm",), "a skill has either 'tree' or 'fsm', not both")
         if self.abstract and (self.tree is not None or self.fsm is not None):
-            raise ValueError("an abstract skill (abstract: true) has no 'tree' or 'fsm'")
+            raise field_error(("abstract",), "an abstract skill (abstract: true) has no 'tree' or 'fsm'")
         if not self.abstract and self.tree is None and self.fsm is None:
             raise ValueError("a skill needs a control structure: 'tree' or 'fsm' "
                              "(or 'abstract: true' for a shared library)")

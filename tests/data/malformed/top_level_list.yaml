@@ -1,0 +1,3 @@
+# expect: 2 | top level must be a mapping of fields, got a list
+- name: x
+- tree: Approach
