@@ -297,15 +297,11 @@ class SyncActionNode(ActionNode):
         status = self.tick()
         if status == 1:
             raise LogicError(f"SyncActionNode '{self.name}' returned RUNNING")
-        return _store(self, status)
-
-
-def _store(node: TreeNode, status: int) -> int:
-    if status == 0:
-        raise LogicError(f"node '{node.name}' returned IDLE")
-    if status != 4:
-        node.status = status
-    return status
+        if status == 0:
+            raise LogicError(f"node '{self.name}' returned IDLE")
+        if status != 4:
+            self.status = status
+        return status
 
 
 class StatefulActionNode(ActionNode):
