@@ -107,9 +107,12 @@ def from_text(text: str, kind: Kind) -> Any:
         return text
     if kind == "strlist":
         return [p.strip() for p in _split(text)]
-    if _is_ref(text):
-        return text
     s = text.strip()
+    if _is_ref(s) and ";" not in s:
+        return text
+    if kind == "vector" or (kind in ("number", "any") and ";" in s):
+        item: Kind = "float" if kind != "any" else "any"
+        return [from_text(p.strip(), item) for p in _split(s)]
     if s == "null":
         return None
     if kind == "float":
@@ -118,9 +121,6 @@ def from_text(text: str, kind: Kind) -> Any:
         return int(s) if _INT_RE.match(s) else text
     if kind == "bool":
         return {"true": True, "false": False}.get(s, text)
-    if kind == "vector" or (kind in ("number", "any") and ";" in s):
-        item: Kind = "float" if kind != "any" else "any"
-        return [from_text(p.strip(), item) for p in _split(s)]
     if kind == "number":
         return _number(s)
     # any: YAML-like scalar resolution

@@ -54,6 +54,7 @@ from skillspec.io.xml_format import (
 from skillspec.io.yaml_reader import MAX_BYTES, MAX_DEPTH, Loc, Locations, read_text, validate_model
 from skillspec.spec.fsm import StateSpec, TransitionSpec
 from skillspec.spec.tree import RESERVED_KEYS
+from skillspec.spec.validation import model_at
 
 __all__ = ["load_xml", "parse_xml", "load_xml_model", "MAX_INCLUDES"]
 
@@ -387,13 +388,12 @@ class _Reader:
                 continue
             seen[sec.tag] = child
             doc.put((sec.field,), child)
-            annotation = SkillSpec.model_fields[sec.field].annotation
             if sec.field == "fsm":
                 self.data["fsm"] = self._fsm(child)
             elif sec.item is not None:
                 self.data[sec.field] = self._collection(child, sec)
             else:
-                model = _model_in(annotation)
+                model = model_at(SkillSpec, (sec.field,))
                 doc.no_text(child, (sec.field,))
                 for sub in _children(child):
                     doc.error(sub, (sec.field,), f"<{sec.tag}> takes attributes only, found <{sub.tag}>")
@@ -612,16 +612,6 @@ class _Reader:
 
 def _lc(loc: Loc) -> tuple[int, int]:
     return loc.line, loc.column
-
-
-def _model_in(annotation: Any) -> Any:
-    """The pydantic model class inside ``annotation`` (``EstimatorSpec``, ``FsmSpec | None`` ...)."""
-    from skillspec.io.yaml_reader import _flatten
-
-    for t in _flatten(annotation):
-        if isinstance(t, type) and hasattr(t, "model_fields"):
-            return t
-    return None
 
 
 # ---- public API ---------------------------------------------------------------------------------------

@@ -1,0 +1,173 @@
+"""SkillSpec -> skill XML (BehaviorTree.CPP v4 document plus the ``<Skill>`` element BT.CPP ignores).
+
+Output is stable: fixed element order, attributes in model-field order, entries in file order,
+trees in the compact form (``<Wiggle push_force="$a_z"/>``). Only fields that were *set* in the source
+file are written (so an ``extends`` merge gives the same result from either format), plus
+``skillspec`` and ``name``. The ``<TreeNodesModel>`` is generated from the primitive catalog for every
+non-built-in node ID used in the trees, so BT.CPP tooling (Groot2) knows their ports.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+from lxml import etree
+
+from skillspec.io.xml_format import (
+    BEHAVIOR_TREE,
+    BTCPP_FORMAT,
+    EXPLICIT_TAGS,
+    FSM_STATE,
+    FSM_TRANSITION,
+    KEY_ATTR,
+    ROOT,
+    SECTIONS,
+    SKILL,
+    SKILL_ATTRS,
+    SUBTREE,
+    TREE_NODES_MODEL,
+    NodeType,
+    bt_type_name,
+    catalog_node_types,
+    known_node_types,
+    to_text,
+)
+from skillspec.spec.skill import SkillSpec
+from skillspec.spec.tree import TreeNodeSpec
+
+__all__ = ["skill_to_xml", "write_xml", "main_tree_id"]
+
+HEADER = " Skill in BehaviorTree.CPP v4 XML, written by skillspec (see docs/xml-format.md). "
+_XML_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
+
+
+def _attr_text(value: Any) -> str:
+    return to_text(value)
+
+
+def _set_attrs(el: Any, values: dict[str, Any], strlists: tuple[str, ...] = ()) -> None:
+    for k, v in values.items():
+        # lists of names (extends, failure conditions) need no one-element marker
+        el.set(k, ";".join(v) if k in strlists and isinstance(v, list) else _attr_text(v))
+
+
+def main_tree_id(spec: SkillSpec) -> str:
+    """ID of the ``<BehaviorTree>`` holding ``spec.tree``: the skill name, unless a subtree has it."""
+    tid = spec.name
+    while tid in spec.subtrees:
+        tid += "_main"
+    return tid
+
+
+def _node(parent: Any, node: TreeNodeSpec, types: dict[str, NodeType]) -> None:
+    if _XML_NAME.match(node.type) and node.type not in EXPLICIT_TAGS and not node.type.lower().startswith("xml"):
+        el = etree.SubElement(parent, node.type)
+    else:  # not usable as an element name: BT.CPP's explicit form
+        nt = types.get(node.type)
+        el = etree.SubElement(parent, nt.category if nt is not None and nt.category != SUBTREE else "Action")
+        el.set("ID", node.type)
+    if node.name is not None:
+        el.set("name", node.name)
+    for k, v in node.ports.items():
+        el.set(k, _attr_text(v))
+    for c in node.children:
+        _node(el, c, types)
+
+
+def _leaf_type_of(type_id: str, specs: list[SkillSpec], catalog: dict[str, NodeType]) -> NodeType | None:
+    for s in specs:
+        found = s.instance(type_id)
+        if found is not None:
+            return catalog.get(found[1].type or type_id)
+    return catalog.get(type_id)
+
+
+def _tree_nodes_model(root: Any, spec: SkillSpec, context: SkillSpec | None) -> None:
+    known = known_node_types()
+    catalog = catalog_node_types()
+    specs = [spec] + ([context] if context is not None else [])
+    ids: list[str] = []
+    trees = ([spec.tree] if spec.tree is not None else []) + list(spec.subtrees.values())
+    for tree in trees:
+        for n in tree.walk():
+            if n.type not in ids and not (n.type in known and known[n.type].builtin):
+                ids.append(n.type)
+    entries = []
+    for tid in ids:
+        nt = _leaf_type_of(tid, specs, catalog)
+        if nt is not None:
+            entries.append((tid, nt))
+    if not entries:
+        return
+    model = etree.SubElement(root, TREE_NODES_MODEL)
+    for tid, nt in entries:
+        item = etree.SubElement(model, nt.category, ID=tid)
+        for port, kind in nt.ports.items():
+            p = etree.SubElement(item, "input_port", name=port, type=bt_type_name(kind))
+            default = (nt.defaults or {}).get(port)
+            if default is not None:
+                p.set("default", _attr_text(list(default) if isinstance(default, tuple) else default))
+            p.text = (nt.descriptions or {}).get(port, "")
+
+
+def _skill(root: Any, spec: SkillSpec) -> None:
+    dumped = spec.model_dump(exclude_unset=True)
+    skill = etree.SubElement(root, SKILL)
+    head = {"skillspec": spec.skillspec, "name": spec.name}
+    head.update({k: dumped[k] for k in SKILL_ATTRS if k in dumped and k not in head})
+    _set_attrs(skill, head, strlists=("extends",))
+    for sec in SECTIONS:
+        if sec.field not in dumped or sec.field == "fsm":
+            continue
+        value = dumped[sec.field]
+        if sec.item is None:
+            if value:
+                _set_attrs(etree.SubElement(skill, sec.tag), value, strlists=("conditions",))
+            continue
+        if not value:
+            continue
+        group = etree.SubElement(skill, sec.tag)
+        for name, entry in value.items():
+            item = etree.SubElement(group, sec.item)
+            item.set(KEY_ATTR, name)
+            _set_attrs(item, entry)
+    if spec.fsm is not None:
+        fsm = etree.SubElement(skill, "FSM", initial=spec.fsm.initial)
+        for name, st in spec.fsm.states.items():
+            el = etree.SubElement(fsm, FSM_STATE)
+            el.set(KEY_ATTR, name)
+            body = st.model_dump(exclude_unset=True, exclude={"transitions"})
+            _set_attrs(el, {k: v for k, v in body.items() if v is not None})
+            for tr in st.transitions:
+                _set_attrs(etree.SubElement(el, FSM_TRANSITION),
+                           {k: v for k, v in tr.model_dump(exclude_unset=True).items() if v is not None})
+
+
+def skill_to_xml(spec: SkillSpec, *, context: SkillSpec | None = None) -> str:
+    """The XML text of one skill *file* (``extends`` is kept, not flattened).
+
+    ``context`` is the resolved skill (after ``extends``) when ``spec`` is a single file of a chain: it
+    tells the TreeNodesModel the types of instances defined in the extended files.
+    """
+    root = etree.Element(ROOT, BTCPP_format=BTCPP_FORMAT)
+    root.append(etree.Comment(HEADER))
+    main = main_tree_id(spec) if spec.tree is not None else None
+    if main is not None:
+        root.set("main_tree_to_execute", main)
+    _skill(root, spec)
+    types = known_node_types()
+    trees = ([(main, spec.tree)] if spec.tree is not None else []) + list(spec.subtrees.items())
+    for tid, tree in trees:
+        bt = etree.SubElement(root, BEHAVIOR_TREE, ID=tid)
+        _node(bt, tree, types)
+    _tree_nodes_model(root, spec, context)
+    etree.indent(root, space="  ")
+    return etree.tostring(root, encoding="unicode", pretty_print=True).replace(
+        "<root ", '<?xml version="1.0" encoding="UTF-8"?>\n<root ', 1)
+
+
+def write_xml(spec: SkillSpec, path: str | Path, *, context: SkillSpec | None = None) -> None:
+    """Write :func:`skill_to_xml` to ``path`` (UTF-8)."""
+    Path(path).write_text(skill_to_xml(spec, context=context), encoding="utf-8")
