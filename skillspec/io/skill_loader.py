@@ -63,8 +63,30 @@ def merge_into(acc: dict[str, Any], acc_locs: Locations, src: dict[str, Any], sr
         acc_locs.graft((key,), src_locs.subtree((key,)))
 
 
+def _load_xml(path: str | Path) -> tuple[dict[str, Any], Locations]:
+    from skillspec.io.xml_reader import load_xml  # lxml is imported only for XML files
+
+    return load_xml(path)
+
+
+#: file suffix -> raw reader ``path -> (data in the YAML file form, Locations)``; used for every file of
+#: an ``extends`` chain, so formats can be mixed (an XML skill may extend a YAML one)
+RAW_READERS: dict[str, Callable[[str | Path], tuple[dict[str, Any], Locations]]] = {
+    ".yaml": load_yaml, ".yml": load_yaml, ".xml": _load_xml}
+
+
+def read_raw(path: str | Path) -> tuple[dict[str, Any], Locations]:
+    """Read one skill file of any known format into raw data and Locations (no ``extends``)."""
+    reader = RAW_READERS.get(Path(path).suffix.lower())
+    if reader is None:
+        known = ", ".join(sorted(RAW_READERS))
+        raise SpecErrors([SpecError(str(path), 0, 0, "", f"unknown skill file type '{Path(path).suffix}' "
+                                    f"(expected {known})")])
+    return reader(path)
+
+
 def _load(path: str, chain: tuple[str, ...]) -> tuple[dict[str, Any], Locations]:
-    data, locs = load_yaml(path)
+    data, locs = read_raw(path)
     acc: dict[str, Any] = {}
     acc_locs = Locations(path)
     acc_locs.values[()] = locs.locate(())
@@ -103,7 +125,8 @@ def load_yaml_skill_document(path: str | Path) -> tuple[SkillSpec, Locations]:
 SkillReader = Callable[[str | Path], tuple[SkillSpec, Locations]]
 
 #: file suffix -> reader; the XML reader registers ``.xml`` with :func:`register_skill_reader`
-SKILL_READERS: dict[str, SkillReader] = {".yaml": load_yaml_skill_document, ".yml": load_yaml_skill_document}
+SKILL_READERS: dict[str, SkillReader] = {".yaml": load_yaml_skill_document, ".yml": load_yaml_skill_document,
+                                         ".xml": load_yaml_skill_document}  # same chain loader, see RAW_READERS
 
 
 def register_skill_reader(suffix: str, reader: SkillReader) -> None:
