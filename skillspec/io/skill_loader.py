@@ -2,7 +2,7 @@
 
 Merge rules (base files first, in the order listed, then the file itself on top):
 
-* ``parameters``, ``primitives``, ``conditions``: merged by name; an entry defined again replaces the
+* ``parameters``, ``primitives``, ``conditions``, ``subtrees``: merged by name; an entry defined again replaces the
   inherited entry as a whole (no field-by-field merge inside an entry, so a box never mixes two files).
 * ``estimator``, ``success``, ``failure``: merged field by field; the later file wins per field.
 * ``tree`` / ``fsm``: the control structure of the later file replaces the inherited one (either kind).
@@ -24,7 +24,7 @@ from skillspec.io.errors import SpecError, SpecErrors
 from skillspec.io.yaml_reader import Locations, load_yaml, read_text, validate_model
 from skillspec.spec.skill import SkillSpec
 
-NAMED_SECTIONS = ("parameters", "primitives", "conditions")
+NAMED_SECTIONS = ("parameters", "primitives", "conditions", "subtrees")
 FIELDWISE_SECTIONS = ("estimator", "success", "failure")
 CONTROL_SECTIONS = ("tree", "fsm")
 OWN_FIELDS = ("skillspec", "name", "description", "abstract", "extends")
