@@ -1,0 +1,82 @@
+"""``skillspec convert FILE --to xml|yaml``: lossless conversion between the YAML and XML skill forms.
+
+Also registers ``schemas/skill.xsd`` with ``skillspec schema --all``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from skillspec.cli.output import console
+
+
+def _schema_ref(out_dir: Path) -> str | None:
+    """Relative path from ``out_dir`` to the nearest ``schemas/skill.schema.json`` above it, if any."""
+    d = out_dir.resolve()
+    for parent in (d, *d.parents):
+        candidate = parent / "schemas" / "skill.schema.json"
+        if candidate.is_file():
+            return Path(os.path.relpath(candidate, d)).as_posix()
+    return None
+
+
+def convert_text(file: Path, to: str, *, allow_outside: bool = False, out_dir: Path | None = None) -> str:
+    """The converted text of one skill file (``extends`` kept, not flattened); raises SpecErrors."""
+    from skillspec.io.skill_loader import load_skill_document, read_raw
+    from skillspec.io.yaml_reader import validate_model
+    from skillspec.spec.skill import SkillSpec
+
+    if file.suffix.lower() == ".xml":
+        from skillspec.io.xml_reader import load_xml
+
+        data, locs = load_xml(file, allow_outside=allow_outside)
+    else:
+        data, locs = read_raw(file)
+    spec = validate_model(data, locs, SkillSpec)
+    if to == "yaml":
+        from skillspec.io.yaml_writer import skill_to_yaml
+
+        return skill_to_yaml(spec, schema_ref=_schema_ref(out_dir or Path.cwd()))
+    from skillspec.io.xml_writer import skill_to_xml
+
+    # the merged skill tells the TreeNodesModel the types of instances from extended files
+    context = load_skill_document(file)[0] if spec.extends else None
+    return skill_to_xml(spec, context=context)
+
+
+def convert(
+    file: Annotated[Path, typer.Argument(help="Skill file (.yaml or .xml).", show_default=False)],
+    to: Annotated[str, typer.Option("--to", help="Target format: xml | yaml.", show_default=False)],
+    out: Annotated[Path | None, typer.Option("-o", "--out", help="Output file (default: stdout).")] = None,
+    allow_outside_includes: Annotated[bool, typer.Option(
+        "--allow-outside-includes", help="Let XML <include path=...> leave the skill's directory.")] = False,
+) -> None:
+    """Convert a skill file between YAML and BT.CPP v4 XML (comments are not kept)."""
+    to = to.lower()
+    if to not in ("xml", "yaml"):
+        raise typer.BadParameter("expected xml or yaml", param_hint="--to")
+    text = convert_text(file, to, allow_outside=allow_outside_includes,
+                        out_dir=out.parent if out is not None else None)
+    if out is None:
+        print(text, end="")
+        return
+    out.write_text(text, encoding="utf-8")
+    console.print(f"wrote {out}", markup=False)
+
+
+def _xsd_text() -> str:
+    from skillspec.io.xsd import skill_xsd
+
+    return skill_xsd()
+
+
+def register(app: Any) -> None:
+    """Add ``convert`` and register ``skill.xsd`` for ``skillspec schema --all``."""
+    from skillspec.io.schemas import register_schema
+
+    app.command()(convert)
+    register_schema("skill.xsd", _xsd_text)
