@@ -24,9 +24,11 @@ from skillspec.runtime import (
     NodeFactory,
     SimpleConditionNode,
     SimpleStatefulActionNode,
+    SubTreeNode,
     Tree,
     TreeNode,
     builtin_factory,
+    subtree_blackboard,
 )
 from skillspec.runtime.ports import NodeManifest, blackboard_key
 from skillspec.spec.base import Issue
@@ -126,9 +128,23 @@ class _Compiler:
     def node(self, spec: TreeNodeSpec) -> TreeNode:
         if self.checker._leaf_kind(spec.type) is not None:
             return self.leaf(spec.type, spec.ports, spec.name)
+        if spec.type == "SubTree":
+            return self.subtree(spec)
         kids = [self.node(c) for c in spec.children]
         ports = {k: self._port_value(v, k) for k, v in spec.ports.items()}
         return self.factory.create_node(spec.type, spec.name or spec.type, ports, kids, self.bb)
+
+    def subtree(self, spec: TreeNodeSpec) -> TreeNode:
+        """A SubTree node: its tree built on a child blackboard remapped as BT.CPP does."""
+        sid = spec.ports["ID"]
+        remaps = {k: self._port_value(v, k) for k, v in spec.ports.items() if k != "ID"}
+        parent_bb = self.bb
+        self.bb = subtree_blackboard(parent_bb, remaps)
+        try:
+            root = self.node(self.skill.subtrees[sid])
+        finally:
+            child_bb, self.bb = self.bb, parent_bb
+        return SubTreeNode(spec.name or sid, root, remaps, parent_bb, subtree_id=sid, child_blackboard=child_bb)
 
     def _port_value(self, value: Any, name: str) -> Any:
         if blackboard_key(value, name) is None and parse_ref(value) is not None:
