@@ -153,17 +153,12 @@ class SkillChecker:
             self._expect_leaf(s.success.condition, "condition", ("success", "condition"), "a success condition")
         for i, c in enumerate(s.failure.conditions):
             self._expect_leaf(c, "condition", ("failure", "conditions", i), "a failure condition")
-        names: dict[str, PathTuple] = {}
         roots = [(("tree",), s.tree)] if s.tree is not None else []
         roots += [(("subtrees", sid), root) for sid, root in s.subtrees.items()]
-        for base, root in roots:
+        for base, root in roots:  # each subtree is its own BT.CPP tree: node names are unique per tree
+            names: dict[str, PathTuple] = {}
             for node in root.walk():
                 self._check_node(node, (*base, *node.path), names)
-        self._check_subtree_cycles()
-        for sid, root in s.subtrees.items():  # each subtree is its own BT.CPP tree: names are per tree
-            sub_names: dict[str, PathTuple] = {}
-            for node in root.walk():
-                self._check_node(node, ("subtrees", sid, *node.path), sub_names)
         self._check_subtree_cycles()
         if s.fsm is not None:
             self._check_fsm(s.fsm)
@@ -196,27 +191,6 @@ class SkillChecker:
             self.issues.append(Issue(path, f"{t} is a {_KIND_WORD[manifest.kind]} and takes {want} {noun}, "
                                      f"got {n}", key=True))
         self._check_ports(t, manifest, node.ports, path)
-
-    def _check_subtree_node(self, node: TreeNodeSpec, path: PathTuple) -> None:
-        """``{SubTree: {ID: name, _autoremap: bool, port: "{key}" | literal}}``: ID names a subtree."""
-        sid = node.ports.get("ID")
-        if node.children:
-            self.issues.append(Issue(path, "SubTree takes no children; its tree is named by 'ID'", key=True))
-        if not isinstance(sid, str):
-            self.issues.append(Issue(path, "SubTree needs port 'ID' naming an entry of 'subtrees'", key=True))
-        elif sid not in self.skill.subtrees:
-            self.issues.append(Issue((*path, "ID"), f"unknown subtree '{sid}'{did_you_mean(sid, self.skill.subtrees)}"))
-        auto = node.ports.get("_autoremap", False)
-        if not isinstance(auto, bool):
-            self.issues.append(Issue((*path, "_autoremap"), f"'_autoremap' must be true or false, got {auto!r}"))
-
-    def _check_subtree_cycles(self) -> None:
-        subs = self.skill.subtrees
-        edges = {sid: {n.ports.get("ID") for n in root.walk() if n.type == "SubTree"} for sid, root in subs.items()}
-        for sid in subs:
-            if sid in _closure(edges[sid] & set(subs), {k: v & set(subs) for k, v in edges.items()}):
-                self.issues.append(Issue(("subtrees", sid), f"subtree '{sid}' runs itself (recursive SubTree)",
-                                         key=True))
 
     def _check_subtree_node(self, node: TreeNodeSpec, path: PathTuple) -> None:
         """``{SubTree: {ID: name, port: "{parent_key}" | literal, _autoremap: bool}}``, no children."""

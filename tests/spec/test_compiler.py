@@ -169,3 +169,29 @@ def test_catalog_is_extensible() -> None:
 def test_every_shipped_skill_validates() -> None:
     for path in sorted((ROOT / "skills").glob("*.yaml")):
         load_skill(path)
+
+
+def test_subtrees_with_remapping() -> None:
+    skill = SkillSpec.model_validate({
+        "name": "sub", "tree": {"Sequence": ["Approach", {"SubTree": {"ID": "insert", "goal": "{target}"}}]},
+        "subtrees": {"insert": {"ReactiveFallback": ["Inserted", "Wiggle"]}}})
+    script = Script()
+    script.duration = {"Approach": 1}
+    tree = compile_skill(skill, None, script)
+    assert tree.depth() == 4
+    tree.tick_once()
+    tree.tick_once()
+    assert ("start", "Wiggle") in script.events
+    script.truth["Inserted"] = True
+    assert tree.tick_once() == Status.SUCCESS
+
+
+@pytest.mark.parametrize("tree, subtrees, fragment", [
+    ({"SubTree": {"ID": "insrt"}}, {"insert": "Wiggle"}, "unknown subtree 'insrt' (did you mean 'insert'?)"),
+    ({"SubTree": {}}, {}, "SubTree needs 'ID'"),
+    ({"SubTree": {"ID": "a"}}, {"a": {"SubTree": {"ID": "a"}}}, "runs itself"),
+])
+def test_subtree_errors(tree, subtrees, fragment) -> None:
+    skill = SkillSpec.model_validate({"name": "s", "tree": tree, "subtrees": subtrees})
+    with pytest.raises(SpecErrors, match=fragment.replace("(", r"\(").replace(")", r"\)").replace("?", r"\?")):
+        check(skill)
