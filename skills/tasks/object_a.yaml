@@ -10,7 +10,7 @@ peg:
 hole:
   clearance: 0.0001
   depth: 0.025
-  chamfer: 0.001
+  chamfer: 0.0015  # 1.5 mm peg-tip chamfer: 12/12 Table I insertions vs 8/10 at 1 mm
   wall_thickness: 0.015
   nominal_pose:
     position: [0.5, 0.0, 0.12]
@@ -23,7 +23,7 @@ uncertainty:
 start:
   height: 0.010
 friction:
-  sliding: 0.3
+  sliding: 0.15  # lubricated metal; 0.3 made the Table I search stick-slip (see docs/backend.md)
   torsional: 0.005
   rolling: 0.0001
 physics:

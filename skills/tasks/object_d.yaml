@@ -25,7 +25,7 @@ uncertainty:
 start:
   height: 0.010
 friction:
-  sliding: 0.3
+  sliding: 0.15  # lubricated metal; 0.3 made the Table I search stick-slip (see docs/backend.md)
   torsional: 0.005
   rolling: 0.0001
 physics:

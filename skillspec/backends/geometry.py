@@ -69,7 +69,9 @@ def _prism_with_tip(name: str, hx: float, hy: float, cy: float, length: float, c
     body_len = length - chamfer
     prims = [Prim(name, "box", (hx, hy, body_len / 2), (0.0, cy, -chamfer - body_len / 2))]
     if chamfer > 0:
-        prims.append(_frustum(name + "_tip", _rect(hx, hy, cy), _rect(hx - chamfer, hy - chamfer, cy), -chamfer))
+        prims.append(
+            _frustum(name + "_tip", _rect(hx, hy, cy), _rect(hx - chamfer, hy - chamfer, cy), -chamfer)
+        )
     return prims
 
 
@@ -142,7 +144,12 @@ def hole_faces(task: TaskSpec) -> list[WallFace]:
         half = (r + w) * math.tan(math.pi / n)
         return [WallFace(2 * math.pi * k / n, r, (-half, half)) for k in range(n)]
     if isinstance(peg, KeyPeg):
-        bw, bt, rw, rh = peg.blade_width / 2 + g, peg.blade_thickness / 2, peg.ridge_width / 2 + g, peg.ridge_height
+        bw, bt, rw, rh = (
+            peg.blade_width / 2 + g,
+            peg.blade_thickness / 2,
+            peg.ridge_width / 2 + g,
+            peg.ridge_height,
+        )
         y_lo, y_sh, y_cap = bt + g, bt + g, bt + rh + g
         return [
             WallFace(-math.pi / 2, y_lo, (-(bw + w), bw + w)),  # -y face, u = +x
@@ -166,7 +173,13 @@ def hole_prims(task: TaskSpec) -> list[Prim]:
         u0, u1 = f.span
         c = n * (f.offset + w / 2) + u * (u0 + u1) / 2
         prims.append(
-            Prim(f"hole_wall{i}", "box", (w / 2, (u1 - u0) / 2, depth / 2), (c[0], c[1], depth / 2), _zquat(f.normal_angle))
+            Prim(
+                f"hole_wall{i}",
+                "box",
+                (w / 2, (u1 - u0) / 2, depth / 2),
+                (c[0], c[1], depth / 2),
+                _zquat(f.normal_angle),
+            )
         )
         reach = max(reach, f.offset + w, abs(u0), abs(u1))
     prims.append(Prim("hole_bottom", "box", (reach, reach, w / 2), (0.0, 0.0, depth + w / 2)))

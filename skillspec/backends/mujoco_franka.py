@@ -71,7 +71,9 @@ class CompiledTask:
 # --------------------------------------------------------------------------------- scene building
 
 
-def _add_prims(spec: mujoco.MjSpec, body: mujoco.MjsBody, prims: list[Prim], task: TaskSpec, density: float) -> None:
+def _add_prims(
+    spec: mujoco.MjSpec, body: mujoco.MjsBody, prims: list[Prim], task: TaskSpec, density: float
+) -> None:
     ph, fr = task.physics, task.friction
     for p in prims:
         kw = dict(
@@ -144,7 +146,11 @@ def _peg_inertia_in_tcp(model: mujoco.MjModel, body: int) -> tuple[float, np.nda
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, model.body_iquat[body])
     rot = rot.reshape(3, 3)
-    return float(model.body_mass[body]), model.body_ipos[body].copy(), rot @ np.diag(model.body_inertia[body]) @ rot.T
+    return (
+        float(model.body_mass[body]),
+        model.body_ipos[body].copy(),
+        rot @ np.diag(model.body_inertia[body]) @ rot.T,
+    )
 
 
 def solve_ik(
@@ -484,4 +490,3 @@ __all__ = [
     "solve_ik",
     "start_pose",
 ]
-

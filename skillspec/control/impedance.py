@@ -24,7 +24,6 @@ import pinocchio as pin
 from skillspec.control.command import ImpedanceCommand
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_LOCAL = pin.ReferenceFrame.LOCAL
 
 
 class CartesianImpedanceController:
@@ -140,16 +139,19 @@ class CartesianImpedanceController:
     # --- Eq. 8-9 ----------------------------------------------------------------------------------
 
     def robot_wrench(self, state: object) -> np.ndarray:
-        """[F_r; tau_r] = J_body^-T (tau_m - C qd - g) (6,), N and Nm, TCP (body) frame (Eq. 8).
+        """[F_r; tau_r] = J^-T (tau_m - C qd - g) (6,), N and Nm, in the TCP (body) frame (Eq. 8).
 
         The wrench the robot exerts on the held object, from the measured joint torques ``state.tau_J``.
+        For the redundant arm J^-T is the dynamically consistent inverse Lambda J M^-1: it ignores exactly
+        the nullspace torques the controller adds (a pseudo-inverse would report them as a wrench).
+        Computed in base axes at the TCP and rotated into the TCP frame, i.e. what J_body gives.
         """
         q, dq = state.q, state.dq  # type: ignore[attr-defined]
         self._ensure_terms(q, dq)
-        jb = pin.getFrameJacobian(self.model, self.data, self.frame_id, _LOCAL)
         tau = state.tau_J - self.nle  # type: ignore[attr-defined]
-        # J_body^-T as the least-squares pseudo-inverse of J_body^T: (J J^T)^-1 J tau.
-        return np.linalg.solve(jb @ jb.T, jb @ tau)
+        w = self._solve_lambda_inv(self.j_minv @ tau)
+        rot_t = self.pose.rotation.T
+        return np.concatenate((rot_t @ w[:3], rot_t @ w[3:]))
 
     def residual_wrench(self, state: object) -> np.ndarray:
         """F_res = F_r - F_ext (6,), N and Nm, TCP (body) frame; z is the insertion direction (Eq. 9).

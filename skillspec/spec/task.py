@@ -167,7 +167,9 @@ class OffsetDistribution(_Strict):
             lateral = np.array(self.lateral_fixed) + r * np.array([math.cos(a), math.sin(a)])
         else:
             lateral = np.array(self.lateral_fixed) + rng.normal(0.0, self.lateral_std, 2)
-        angular = np.clip(rng.normal(0.0, 1.0, 3) * np.array(self.angular_std), -self.angular_max, self.angular_max)
+        angular = np.clip(
+            rng.normal(0.0, 1.0, 3) * np.array(self.angular_std), -self.angular_max, self.angular_max
+        )
         return lateral, angular
 
 
@@ -273,7 +275,9 @@ class TaskSpec(_Strict):
         if self.hole.chamfer >= 0.5 * min(peg_ext) or (
             isinstance(self.peg, KeyPeg) and self.hole.chamfer >= 0.5 * self.peg.ridge_height
         ):
-            raise ValueError(f"chamfer {self.hole.chamfer * 1e3:.2f} mm is too large for the peg cross-section")
+            raise ValueError(
+                f"chamfer {self.hole.chamfer * 1e3:.2f} mm is too large for the peg cross-section"
+            )
         if self.hole.chamfer >= self.hole.depth:
             raise ValueError("chamfer must be smaller than the hole depth")
         if self.success_depth is not None and self.success_depth > self.hole.depth:
@@ -332,6 +336,7 @@ def load_task(path: str | Path) -> TaskSpec:
         return TaskSpec.model_validate(data)
     except ValidationError as exc:
         lines = [
-            f"{path}: {'.'.join(str(p) for p in err['loc']) or '<root>'}: {err['msg']}" for err in exc.errors()
+            f"{path}: {'.'.join(str(p) for p in err['loc']) or '<root>'}: {err['msg']}"
+            for err in exc.errors()
         ]
         raise TaskFileError("\n".join(lines)) from None

@@ -1,0 +1,275 @@
+"""Physics-fidelity measurements of a task's compiled scene (used by the tests and docs/backend.md).
+
+* :func:`wall_gaps`: the actual gap between each hole wall and the centred peg, from the compiled geoms.
+* :func:`press_against_wall`: worst peg-hole penetration while the peg is pushed sideways with a force.
+* :func:`slide_to_bottom`: time for a well-aligned peg pushed with a constant force to reach the bottom.
+* :func:`wiggle_insertion`: a plain Python loop (no behavior tree) of approach, contact and the Lissajous
+  wiggle of paper Eq. 3, returning when the peg is inserted.
+
+Run ``python -m skillspec.backends.diagnostics skills/tasks/object_a.yaml ...`` for a report.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from skillspec.backends.base import RobotState
+from skillspec.backends.mujoco_franka import MujocoFrankaBackend
+from skillspec.control.command import ImpedanceCommand
+from skillspec.control.impedance import CartesianImpedanceController, lissajous_wrench
+from skillspec.spec.task import TaskSpec, load_task
+
+TABLE_I = {
+    "stiffness": np.array([523.907, 523.907, 523.907, 24.984, 24.984, 24.984]),
+    "amplitude": np.array([1.792, 2.360, 4.931, 0.766, 0.906, 3.228]),
+    "phase": np.array([-0.078, 0.776, 0.0, -1.562, 0.610, -0.119]),
+    "frequency": np.array([2.179, 1.561, 0.0, 0.718, 0.720, 0.143]),
+}
+"""Paper Table I (Object A, learned): K (N/m, Nm/rad), a (N, Nm), phi (rad), f (Hz); z entries: push only."""
+
+
+WIGGLE_DAMPING = np.array([60.0, 60.0, 60.0, 2.0, 2.0, 2.0])
+"""Damping during wiggle/push, Ns/m and Nms/rad (explicit because the axial stiffness is zero)."""
+
+
+def _translate(z: float) -> np.ndarray:
+    t = np.eye(4)
+    t[2, 3] = z
+    return t
+
+
+def tcp_frame(backend: MujocoFrankaBackend) -> np.ndarray:
+    """Current 4x4 TCP pose from the simulator."""
+    d, site = backend.data, backend.compiled.tcp_site
+    t = np.eye(4)
+    t[:3, :3] = d.site_xmat[site].reshape(3, 3)
+    t[:3, 3] = d.site_xpos[site]
+    return t
+
+
+def wall_gaps(backend: MujocoFrankaBackend, task: TaskSpec) -> np.ndarray:
+    """Gap (m) between each hole wall geom and the nearest peg geom with the peg centred in the hole.
+
+    The hole is moved so the peg sits, perfectly aligned, at half the hole depth; every wall should be
+    exactly ``clearance / 2`` away. Uses mj_geomDistance on the compiled geoms (what MuJoCo collides).
+    """
+    backend.reset(task, seed=0)
+    m, d, c = backend.model, backend.data, backend.compiled
+    backend.set_hole_pose(tcp_frame(backend) @ _translate(-task.hole.depth / 2))
+    mujoco.mj_forward(m, d)
+    walls = [g for g in c.hole_geoms if m.geom(g).name.startswith("hole_wall")]
+    gaps = np.array(
+        [min(mujoco.mj_geomDistance(m, d, int(p), int(w), 0.01, None) for p in c.peg_geoms) for w in walls]
+    )
+    backend.reset(task, seed=0)
+    return gaps
+
+
+def _hold_command(state: RobotState, stiffness: np.ndarray) -> ImpedanceCommand:
+    return ImpedanceCommand(
+        position_d=state.ee_position.copy(),
+        rotation_d=state.ee_rotation.copy(),
+        stiffness=stiffness.astype(float).copy(),
+        q_nullspace=state.q.copy(),
+    )
+
+
+def place_peg_in_hole(
+    backend: MujocoFrankaBackend, task: TaskSpec, depth: float, lateral=(0.0, 0.0)
+) -> RobotState:
+    """Reset and move the true hole so the aligned peg tip is at ``depth`` m (and ``lateral`` m off-axis)."""
+    state = backend.reset(task, seed=0)
+    offset = np.eye(4)
+    offset[:3, 3] = [-lateral[0], -lateral[1], -depth]
+    backend.hole_frame_true = tcp_frame(backend) @ offset
+    backend.set_hole_pose(backend.hole_frame_true)
+    mujoco.mj_forward(backend.model, backend.data)
+    return state
+
+
+@dataclass
+class PressResult:
+    """Outcome of :func:`press_against_wall`."""
+
+    max_penetration: float
+    """deepest contact penetration seen while pressing, m"""
+    mean_penetration: float
+    """mean over the last half of the push of the deepest penetration, m"""
+    contact_force: float
+    """ground-truth lateral contact force at the end, N"""
+
+
+def press_against_wall(
+    backend: MujocoFrankaBackend,
+    task: TaskSpec,
+    force: float = 20.0,
+    direction=(1.0, 0.0),
+    duration: float = 1.0,
+) -> PressResult:
+    """Push the peg (inserted to half depth) sideways against a wall with ``force`` N; measure penetration.
+
+    ``direction`` is a unit vector in the hole's x-y plane. The controller holds orientation and depth
+    and has zero lateral stiffness; the feed-forward force ramps up over 0.1 s (torque-rate limit).
+    """
+    state = place_peg_in_hole(backend, task, task.hole.depth / 2)
+    ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
+    cmd = _hold_command(state, np.array([0.0, 0.0, 500.0, 30.0, 30.0, 30.0]))
+    frame = backend.hole_frame_true
+    push = frame[:3, :3] @ np.array([direction[0], direction[1], 0.0])
+    steps = int(duration / backend.dt)
+    worst, late = 0.0, []
+    for i in range(steps):
+        cmd.wrench_ff[:3] = push * force * min(1.0, i * backend.dt / 0.1)
+        state = backend.step(ctl.torque(state, cmd))
+        pen = backend.penetration()
+        worst = max(worst, pen)
+        if i > steps // 2:
+            late.append(pen)
+    lateral = frame[:3, :3].T @ state.contact_wrench_true[:3]
+    return PressResult(worst, float(np.mean(late)), float(np.hypot(lateral[0], lateral[1])))
+
+
+def slide_to_bottom(
+    backend: MujocoFrankaBackend, task: TaskSpec, push: float = 4.931, timeout: float = 5.0
+) -> float | None:
+    """Time (s) for a well-aligned peg, tip 1 mm into the hole, pushed with ``push`` N to reach the bottom.
+
+    Lateral and rotational stiffness hold the alignment ([523.9 N/m, 25 Nm/rad] as Table I); zero
+    stiffness along the hole axis so only the feed-forward pushes. Returns None on timeout.
+    """
+    state = place_peg_in_hole(backend, task, 0.001)
+    ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
+    cmd = _hold_command(state, np.array([523.907, 523.907, 0.0, 24.984, 24.984, 24.984]))
+    axis = backend.hole_frame_true[:3, 2]
+    cmd.wrench_ff[:3] = axis * push
+    cmd.damping = 2.0 * np.sqrt(np.maximum(cmd.stiffness, 100.0) * 2.0)  # some z damping to limit impact
+    for _ in range(int(timeout / backend.dt)):
+        state = backend.step(ctl.torque(state, cmd))
+        if backend.insertion_depth() >= task.hole.depth - 2e-4:
+            return state.time
+    return None
+
+
+@dataclass
+class WiggleResult:
+    """Outcome of :func:`wiggle_insertion`."""
+
+    inserted: bool
+    time: float
+    """sim time at success or the end, s"""
+    contact_time: float
+    """sim time the peg first touched, s"""
+    depth: float
+    """final insertion depth, m"""
+    max_contact_force: float
+    """largest ground-truth contact force, N"""
+    violations: dict[str, int]
+
+
+def wiggle_insertion(
+    backend: MujocoFrankaBackend,
+    task: TaskSpec,
+    seed: int,
+    params: dict[str, np.ndarray] | None = None,
+    approach_speed: float = 0.02,
+    contact_force: float = 3.0,
+    time_limit: float | None = None,
+    push_after_entry: bool = True,
+) -> WiggleResult:
+    """Approach, contact and Lissajous wiggle (paper Eq. 3) in a plain loop, until inserted or timeout.
+
+    Phases: approach the nominal hole top at ``approach_speed`` m/s; on contact (estimated external
+    force along the hole axis > ``contact_force`` N, or 2 mm below the nominal top) switch to the wiggle:
+    K from ``params`` (default Table I), set-point at the contact pose, F_ff = Eq. 3 expressed in the
+    nominal task frame, constant push a_z along the hole axis. With ``push_after_entry`` the wiggle stops
+    once the TCP has descended ``chamfer + 0.5 mm`` below the contact height (what the skill can measure,
+    standing in for the BT's Aligned condition): the set-point moves to the current pose and only the
+    constant push a_z remains. Success: depth >= task.inserted_depth.
+    """
+    p = TABLE_I if params is None else params
+    limit = task.time_limit if time_limit is None else time_limit
+    state = backend.reset(task, seed)
+    ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
+    nominal = backend.hole_frame_nominal
+    rot = nominal[:3, :3]
+    cmd = _hold_command(state, np.array([1000.0, 1000.0, 1000.0, 40.0, 40.0, 40.0]))
+    start = state.ee_position.copy()
+    target = nominal[:3, 3] + rot[:, 2] * 0.003  # aim 3 mm below the nominal top: contact makes it stop
+    t_contact, wiggle_t0, max_f = -1.0, 0.0, 0.0
+    z_contact, pushing = 0.0, False
+    entry = task.hole.chamfer + 0.0005
+    steps = int(limit / backend.dt)
+    for _ in range(steps):
+        t = state.time
+        if t_contact < 0:
+            dist = np.linalg.norm(target - start)
+            s = min(1.0, approach_speed * t / dist)
+            cmd.position_d = start + s * (target - start)
+            f_axis = -state.wrench_ext_hat[:3] @ rot[:, 2]  # environment pushes back against the axis
+            depth_nom = (state.ee_position - nominal[:3, 3]) @ rot[:, 2]
+            if f_axis > contact_force or depth_nom > 0.002:
+                t_contact, wiggle_t0 = t, t
+                # Table I stiffness, but none along the hole axis: the push is exactly a_z (a spring
+                # to the contact height would cancel it after a_z / K = 9 mm).
+                cmd.stiffness = p["stiffness"].astype(float).copy()
+                cmd.stiffness[:3] = (
+                    np.abs(rot) @ np.abs(rot.T @ cmd.stiffness[:3]) * (np.abs(rot[:, 2]) < 0.5)
+                )
+                cmd.damping = WIGGLE_DAMPING.copy()
+                cmd.position_d = state.ee_position.copy()
+                z_contact = depth_nom
+        elif (
+            not pushing
+            and push_after_entry
+            and (state.ee_position - nominal[:3, 3]) @ rot[:, 2] - z_contact > entry
+        ):
+            # Entered past the chamfer: stop wiggling, hold the current position (orientation set-point
+            # stays the nominal one) and keep only the constant push.
+            pushing = True
+            cmd.position_d = state.ee_position.copy()
+            cmd.wrench_ff[:] = 0.0
+            cmd.wrench_ff[:3] = rot[:, 2] * p["amplitude"][2]
+        elif not pushing:
+            local = lissajous_wrench(t - wiggle_t0, p["amplitude"], p["frequency"], p["phase"])
+            cmd.wrench_ff[:3] = rot @ local[:3]
+            cmd.wrench_ff[3:] = rot @ local[3:]
+        state = backend.step(ctl.torque(state, cmd))
+        max_f = max(max_f, float(np.linalg.norm(state.contact_wrench_true[:3])))
+        if backend.insertion_depth() >= task.inserted_depth:
+            return WiggleResult(
+                True, state.time, t_contact, backend.insertion_depth(), max_f, dict(backend.limit_violations)
+            )
+    return WiggleResult(
+        False, state.time, t_contact, backend.insertion_depth(), max_f, dict(backend.limit_violations)
+    )
+
+
+def report(paths: list[str]) -> None:
+    """Print clearance, penetration, slide and wiggle numbers for each task file."""
+    backend = MujocoFrankaBackend()
+    for path in paths:
+        task = load_task(path)
+        gaps = wall_gaps(backend, task)
+        press = press_against_wall(backend, task)
+        slide = slide_to_bottom(backend, task)
+        print(
+            f"{task.name}: clearance/2 {task.hole.clearance / 2 * 1e6:.2f} um, wall gaps "
+            f"[{gaps.min() * 1e6:.4f}, {gaps.max() * 1e6:.4f}] um; 20 N press: max penetration "
+            f"{press.max_penetration * 1e6:.2f} um (mean {press.mean_penetration * 1e6:.2f} um, "
+            f"F {press.contact_force:.1f} N); slide to bottom at 4.931 N: {slide} s"
+        )
+        for seed in range(3):
+            w = wiggle_insertion(backend, task, seed)
+            print(
+                f"  seed {seed}: offset {np.round(backend.hole_offset[0] * 1e3, 3)} mm, inserted {w.inserted} "
+                f"t {w.time:.2f} s (contact {w.contact_time:.2f} s) depth {w.depth * 1e3:.2f} mm "
+                f"Fmax {w.max_contact_force:.1f} N {w.violations}"
+            )
+
+
+if __name__ == "__main__":
+    report(sys.argv[1:] or [f"skills/tasks/object_{x}.yaml" for x in "abcd"])

@@ -1,0 +1,98 @@
+"""Backend loop: reset/step contract, gravity compensation, torque limits, divergence detection."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from skillspec.backends.base import RobotState
+from skillspec.backends.mujoco_franka import TORQUE_LIMIT, MujocoFrankaBackend, SimulationDiverged
+from skillspec.control.impedance import CartesianImpedanceController
+from skillspec.spec.task import load_task
+
+pytestmark = pytest.mark.sim
+TASK = load_task(Path(__file__).resolve().parents[2] / "skills" / "tasks" / "object_a.yaml")
+
+
+@pytest.fixture(scope="module")
+def backend() -> MujocoFrankaBackend:
+    be = MujocoFrankaBackend()
+    be.reset(TASK, 0)
+    return be
+
+
+def test_reset_places_peg_above_nominal_hole(backend: MujocoFrankaBackend) -> None:
+    s = backend.reset(TASK, seed=7)
+    assert isinstance(s, RobotState) and s.time == 0.0
+    nominal = backend.hole_frame_nominal
+    np.testing.assert_allclose(nominal[:3, 2], [0, 0, -1], atol=1e-12)  # z into the hole = down
+    tip = nominal[:3, :3].T @ (s.ee_position - nominal[:3, 3])
+    np.testing.assert_allclose(tip, [0, 0, -TASK.start.height], atol=1e-9)
+    np.testing.assert_allclose(s.ee_rotation, nominal[:3, :3], atol=1e-9)
+    # the true hole is offset by the seeded sample
+    lateral = np.linalg.norm(backend.hole_frame_true[:2, 3] - nominal[:2, 3])
+    lo, hi = TASK.uncertainty.lateral_radius
+    assert lo - 1e-12 <= lateral <= hi + 1e-12
+    assert backend.insertion_depth() == pytest.approx(-TASK.start.height, abs=1e-4)
+
+
+def test_reset_is_seeded_and_cached(backend: MujocoFrankaBackend) -> None:
+    backend.reset(TASK, seed=1)
+    a = backend.hole_frame_true.copy()
+    t0 = time.perf_counter()
+    backend.reset(TASK, seed=1)
+    assert time.perf_counter() - t0 < 0.01  # compiled model reused
+    np.testing.assert_array_equal(a, backend.hole_frame_true)
+    backend.reset(TASK, seed=2)
+    assert not np.array_equal(a, backend.hole_frame_true)
+
+
+def test_gravity_compensation_holds_still(backend: MujocoFrankaBackend) -> None:
+    s = backend.reset(TASK, 0)
+    ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
+    p0 = s.ee_position.copy()
+    for _ in range(2000):
+        s = backend.step(ctl.gravity(s.q))
+    assert s.time == pytest.approx(2.0)
+    assert np.linalg.norm(s.ee_position - p0) < 1e-4
+    assert backend.limit_violations == {"torque": 0, "torque_rate": 0}
+
+
+def test_torque_limits_and_rate_enforced(backend: MujocoFrankaBackend) -> None:
+    s = backend.reset(TASK, 0)
+    ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
+    prev = s.tau_cmd.copy()
+    big = np.array([200.0, 0, 0, 0, 0, 0, -50.0])
+    for _ in range(150):
+        tau = ctl.gravity(s.q) + big
+        s = backend.step(tau)
+        assert np.all(np.abs(s.tau_cmd) <= TORQUE_LIMIT + 1e-9)
+        assert np.all(np.abs(s.tau_cmd - prev) <= 1000.0 * backend.dt + 1e-9)
+        prev = s.tau_cmd.copy()
+    assert s.tau_cmd[0] == pytest.approx(87.0) and s.tau_cmd[6] == pytest.approx(-12.0)
+    assert backend.limit_violations["torque_rate"] >= 80  # 87 Nm takes 87 steps at 1 Nm/step
+    assert backend.limit_violations["torque"] >= 50
+    backend.reset(TASK, 0)
+    assert backend.limit_violations == {"torque": 0, "torque_rate": 0}
+
+
+def test_divergence_raises(backend: MujocoFrankaBackend) -> None:
+    s = backend.reset(TASK, 0)
+    with pytest.raises(SimulationDiverged):
+        backend.step(np.full(7, np.nan))
+    s = backend.reset(TASK, 0)
+    backend.data.qvel[:] = 1e4  # a blown-up state
+    with pytest.raises(SimulationDiverged):
+        backend.step(s.tau_cmd)
+
+
+def test_state_arrays_are_snapshots(backend: MujocoFrankaBackend) -> None:
+    s0 = backend.reset(TASK, 0)
+    q0 = s0.q.copy()
+    s1 = backend.step(s0.tau_cmd + 0.5)
+    backend.step(s1.tau_cmd)
+    np.testing.assert_array_equal(s0.q, q0)  # later steps do not mutate returned states
+    assert s1.time == pytest.approx(backend.dt)
