@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -14,19 +15,25 @@ from skillspec.io.errors import SpecError, SpecErrors
 FileKind = str  # "skill" | "run" | "task"
 
 
+_TOP_KEY = re.compile(r"^([A-Za-z_][\w-]*)\s*:", re.MULTILINE)
+
+
 def _detect_kind(path: Path) -> FileKind:
-    """Guess a YAML file's kind from its top-level keys (skills are the default)."""
+    """Guess a YAML file's kind from its top-level keys (skills are the default).
+
+    A cheap textual scan: the real loader parses the file and reports any problem with it.
+    """
     if path.suffix.lower() not in (".yaml", ".yml"):
         return "skill"
-    from skillspec.io.yaml_reader import load_yaml
-
     try:
-        data, _ = load_yaml(path)
-    except SpecErrors:
-        return "skill"  # the skill loader reports the problem
-    if "skill" in data and "task" in data:
+        with path.open("rb") as fh:
+            head = fh.read(1 << 16).decode("utf-8", errors="replace")
+    except OSError:
+        return "skill"
+    keys = set(_TOP_KEY.findall(head))
+    if {"skill", "task"} <= keys:
         return "run"
-    if "peg" in data or "hole" in data:
+    if keys & {"peg", "hole"}:
         return "task"
     return "skill"
 

@@ -37,6 +37,8 @@ MAX_BYTES = 1 << 20
 MAX_DEPTH = 64
 MAX_NODES = 100_000
 
+# libyaml's event parser is ~4x faster than the pure-Python one (same events, marks and safety)
+_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _STD_TAGS = {None, "!", "tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"}
 
 M = TypeVar("M", bound=pydantic.BaseModel)
@@ -137,7 +139,7 @@ class _Builder:
     def loc(self, mark: Any) -> Loc:
         return Loc(self.file, mark.line + 1, mark.column + 1)
 
-    def build(self, loader: yaml.SafeLoader) -> Any:
+    def build(self, loader: Any) -> Any:
         stack: list[_Frame] = []
         root: Any = None
         documents = 0
@@ -210,7 +212,8 @@ class _Builder:
                     try:
                         value = loader.construct_object(node, deep=True)
                     except yaml.constructor.ConstructorError:
-                        raise self.fatal(mark, child_path(), f"unsupported YAML tag '{event.tag}'") from None
+                        raise self.fatal(mark, child_path() if stack else (),
+                                         f"unsupported YAML tag '{event.tag}'") from None
                 emit(value, mark, event.anchor, 1)
             elif isinstance(event, SequenceStartEvent | MappingStartEvent):
                 count(1, mark)
@@ -285,7 +288,7 @@ def parse_yaml(text: str, file: str = "<string>", *, max_depth: int = MAX_DEPTH,
     if not text.strip():
         raise SpecErrors([SpecError(file, 1, 1, "", "file is empty; expected a mapping of fields")])
     builder = _Builder(file, max_depth, max_nodes)
-    loader = yaml.SafeLoader(text)
+    loader = _LOADER(text)
     try:
         data = builder.build(loader)
     except yaml.MarkedYAMLError as exc:

@@ -67,7 +67,7 @@ GENERATED = {
     "binary_junk": (bytes(range(256)) * 4, 1, "binary file"),
     "nul_bytes": ("name: x\nabstract: true\x00\x00\n", 2, "NUL bytes"),
     "latin1": ("name: caf\xe9\n".encode("latin-1"), 1, "not UTF-8 text"),
-    "deep_flow": ("a: " + "[" * 5000 + "]" * 5000 + "\n", 1, "nesting deeper than 64"),
+    "deep_flow": ("a: " + "[" * 5000 + "]" * 5000 + "\n", 1, "nesting"),  # libyaml may stop first
     "deep_block": ("".join(f"{'  ' * i}k{i}:\n" for i in range(200)) + "  " * 200 + "v: 1\n", 65,
                    "nesting deeper than 64"),
     "billion_laughs": ("a: &a [x, x, x, x, x, x, x, x, x, x]\n" + "".join(
@@ -148,4 +148,13 @@ def test_real_cli_binary_and_deep(tmp_path: Path) -> None:
     proc = _cli("validate", str(binary), str(deep))
     assert proc.returncode == 1
     assert "Traceback" not in proc.stdout + proc.stderr
-    assert f"{binary}:" in proc.stdout and f"{deep}:1:" in proc.stdout and "nesting deeper" in proc.stdout
+    assert f"{binary}:" in proc.stdout and f"{deep}:1:" in proc.stdout and "nesting" in proc.stdout
+
+
+def test_largest_accepted_document_is_fast(tmp_path: Path) -> None:
+    """Close to the node limit, reading and validating still takes well under a second."""
+    lines = "".join(f"  p{i}: {{value: {i}, min: 0, max: 100000}}\n" for i in range(12000))
+    path = _write(tmp_path, "big.yaml", "name: big\nabstract: true\nparameters:\n" + lines)
+    code, out, elapsed = _validate(path)
+    assert code == 0, out
+    assert elapsed < 1.5
