@@ -139,6 +139,23 @@ def _scan(src: _Text) -> tuple[list[_Tag], tuple[int, int] | None]:
     return tags, None
 
 
+_SYNTAX_HINTS = (
+    (re.compile(r"^Opening and ending tag mismatch: (\S+) line (\d+) and (\S+)$"),
+     "</{2}> closes <{0}> opened at line {1} (is </{0}> missing?)"),
+    (re.compile(r"^Premature end of data in tag (\S+) line (\d+)$"),
+     "the file ends inside <{0}> opened at line {1} (is </{0}> missing?)"),
+)
+
+
+def _friendly(msg: str) -> str:
+    """libxml2's message, rephrased for the common unclosed-tag cases (both name the opening line)."""
+    for pattern, text in _SYNTAX_HINTS:
+        m = pattern.match(msg.strip())
+        if m:
+            return text.format(*m.groups())
+    return msg
+
+
 # ---- the document builder ----------------------------------------------------------------------------
 
 @dataclass
@@ -175,7 +192,13 @@ class _Doc:
             self.root = etree.fromstring(text.encode("utf-8"), _parser())
         except etree.XMLSyntaxError as exc:
             line, col = exc.position if exc.position else (1, 1)
-            msg = str(exc.msg).rsplit(f", line {line}, column", 1)[0]
+            raw = str(exc.msg).rsplit(f", line {line}, column", 1)[0]
+            msg = _friendly(raw)
+            closing = re.match(r"^Opening and ending tag mismatch: \S+ line \d+ and (\S+)$", raw.strip())
+            if closing and line and line <= len(src.starts):  # point at the '</tag' libxml2 has just read
+                row = text[src.starts[line - 1]:].split("\n", 1)[0]
+                at = row.rfind(f"</{closing.group(1)}", 0, max(col - 1, 0))
+                col = at + 1 if at >= 0 else col
             raise SpecErrors([SpecError(file, line or 1, col or 1, "", f"XML syntax error: {msg}")]) from None
         elements = list(self.root.iter())
         self.pos: dict[Any, _Tag] = {}

@@ -7,11 +7,10 @@ import random
 from pathlib import Path
 
 import pytest
+from xml_scripted import leaf_kinds, run_btcpp, run_skillspec
 
 from skillspec.compiler import load_skill
 from skillspec.io.xml_writer import skill_to_xml
-
-from xml_scripted import leaf_kinds, run_btcpp, run_skillspec
 
 pytest.importorskip("behaviortreepy")
 

@@ -1,0 +1,6 @@
+<root BTCPP_format="4" main_tree_to_execute="M">
+  <BehaviorTree ID="M">
+    <AlwaysSuccess/>
+    <AlwaysFailure/>
+  </BehaviorTree>
+</root>
