@@ -46,6 +46,7 @@ DIVERGED_JOINT_SPEED = 50.0
 TCP_FRAME = "tcp"
 INV_TORQUE_LIMIT = 1.0 / TORQUE_LIMIT
 _TWIST_ORDER = np.array([3, 4, 5, 0, 1, 2])
+_EYE9 = np.eye(3).ravel()
 
 
 class SimulationDiverged(RuntimeError):
@@ -259,6 +260,7 @@ class MujocoFrankaBackend:
         self._jacr = self._jac[3:]
         self._jjt = np.zeros((6, 6))
         self._rhs = np.zeros(6)
+        self._spatial = np.zeros(6)
         self._vel = np.zeros(6)
         self._wrench_hat = np.zeros(6)
         self._wrench_true = np.zeros(6)
@@ -333,7 +335,21 @@ class MujocoFrankaBackend:
         self._wrench_hat[:] = 0.0
         self._wrench_true[:] = 0.0
         self._steps = 0
+        self._bind_views(c)
         return self._state()
+
+    def _bind_views(self, c: CompiledTask) -> None:
+        """Cache numpy views of MjData fields: each ``d.field`` access builds a new wrapper (~0.2 us)."""
+        d = c.data
+        nv = c.model.nv
+        if nv != 7:
+            raise RuntimeError(f"expected a 7-dof arm, the scene has {nv} dofs")
+        self._v_qpos, self._v_qvel = d.qpos, d.qvel
+        self._v_applied, self._v_passive, self._v_bias = d.qfrc_applied, d.qfrc_passive, d.qfrc_bias
+        self._v_tcp_pos = d.site_xpos[c.tcp_site]
+        self._v_tcp_mat = d.site_xmat[c.tcp_site].reshape(3, 3)
+        self._v_peg_cfrc = d.cfrc_ext[c.peg_body]
+        self._v_root_com = d.subtree_com[c.root_body]
 
     def set_hole_pose(self, frame: np.ndarray) -> None:
         """Move the hole block so its task frame is the 4x4 ``frame`` (takes effect at the next step1)."""
@@ -370,26 +386,28 @@ class MujocoFrankaBackend:
         """Apply joint torques ``tau`` (7,), Nm, for one control period; return the new state.
 
         The torque is rate-limited (1000 Nm/s) then clipped to the joint limits; ``state.tau_cmd`` is what
-        was applied. Raises:
+        was applied and ``state.tau_J`` the resulting link-side torque (minus joint damping).
+
+        Raises:
             SimulationDiverged: non-finite torque or state, absurd joint speed, or a MuJoCo auto-reset.
         """
         c = self._c
         m, d = c.model, c.data
         tau_cmd = self._limit(tau)
-        d.qfrc_applied[:7] = tau_cmd
+        self._v_applied[:] = tau_cmd
         tau_j = self._tau_j
-        np.add(tau_cmd, d.qfrc_passive[:7], out=tau_j)  # link-side torque: actuator minus joint damping
+        np.add(tau_cmd, self._v_passive, out=tau_j)  # link-side torque: actuator minus joint damping
         t_expected = d.time + self.dt
         for i in range(self._nsub):
             mujoco.mj_step2(m, d)
             if i + 1 < self._nsub:
                 mujoco.mj_step1(m, d)
-        self._estimate(tau_j)
+        self._estimate(m, d, tau_j)
         mujoco.mj_step1(m, d)
         self._tau_prev[:] = tau_cmd
         self._steps += 1
         # MuJoCo silently resets to qpos0 after a bad acceleration: time going back reveals it.
-        qv = d.qvel
+        qv = self._v_qvel
         if not (abs(d.time - t_expected) < 1e-9 and qv.dot(qv) < DIVERGED_JOINT_SPEED**2):
             raise SimulationDiverged(
                 f"simulation diverged at step {self._steps} (t = {t_expected:.3f} s, max |dq| = "
@@ -397,55 +415,47 @@ class MujocoFrankaBackend:
             )
         return self._state()
 
-    def _estimate(self, tau_j: np.ndarray) -> None:
+    def _estimate(self, m: mujoco.MjModel, d: mujoco.MjData, tau_j: np.ndarray) -> None:
         """External wrench from joint torques + model (Franka-like) and from contacts (ground truth).
 
         Called after mj_step2, while M, h and the kinematics still belong to the state before the step.
         """
-        c = self._c
-        m, d = c.model, c.data
-        qdd = self._qdd
-        qv = d.qvel[:7]
-        np.subtract(qv, self._dq_prev, out=qdd)
-        qdd *= self._inv_dt
-        self._dq_prev[:] = qv
-        mqdd = self._mqdd
+        qdd, mqdd = self._qdd, self._mqdd
+        np.subtract(self._v_qvel, self._dq_prev, out=qdd)  # dt * qdd
+        self._dq_prev[:] = self._v_qvel
         mujoco.mj_mulM(m, d, mqdd, qdd)
-        mqdd += d.qfrc_bias[:7]
+        mqdd *= self._inv_dt
+        mqdd += self._v_bias
         mqdd -= tau_j  # tau_ext = M qdd + h - tau_J
-        jac = self._jac
-        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, c.tcp_site)
+        jac, jjt, rhs = self._jac, self._jjt, self._rhs
+        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self._c.tcp_site)
         # least-squares (J^T)^+ tau_ext = (J J^T)^-1 J tau_ext, by a 6x6 Cholesky in C
-        jjt = self._jjt
         mujoco.mju_mulMatMatT(jjt, jac, jac)
         mujoco.mju_cholFactor(jjt, 0.0)
-        rhs = self._rhs
         mujoco.mju_mulMatVec(rhs, jac, mqdd)
         mujoco.mju_cholSolve(self._wrench_hat, jjt, rhs)
         if self.contact_wrench:
             if d.ncon:
                 mujoco.mj_rnePostConstraint(m, d)
-                cf = d.cfrc_ext[c.peg_body]
-                ref = d.subtree_com[c.root_body]
-                wt = self._wrench_true
-                wt[:3] = cf[3:]
-                wt[3:] = cf[:3] + np.cross(ref - d.site_xpos[c.tcp_site], cf[3:])
+                # cfrc_ext is (torque, force) about the subtree com: move it to the TCP, reorder.
+                sp = self._spatial
+                mujoco.mju_transformSpatial(sp, self._v_peg_cfrc, 1, self._v_tcp_pos, self._v_root_com, _EYE9)
+                np.take(sp, _TWIST_ORDER, out=self._wrench_true)
             elif self._wrench_true.any():
                 self._wrench_true[:] = 0.0
 
     def _state(self) -> RobotState:
-        c = self._c
-        d = c.data
         vel = self._vel
-        mujoco.mj_objectVelocity(c.model, d, mujoco.mjtObj.mjOBJ_SITE, c.tcp_site, vel, 0)
+        c = self._c
+        mujoco.mj_objectVelocity(c.model, c.data, mujoco.mjtObj.mjOBJ_SITE, c.tcp_site, vel, 0)
         return RobotState(
-            d.time,
-            d.qpos[:7].copy(),
-            d.qvel[:7].copy(),
+            c.data.time,
+            self._v_qpos.copy(),
+            self._v_qvel.copy(),
             self._tau_j.copy(),
             self._tau_prev.copy(),
-            d.site_xpos[c.tcp_site].copy(),
-            d.site_xmat[c.tcp_site].reshape(3, 3),  # reshape of a slice copies
+            self._v_tcp_pos.copy(),
+            self._v_tcp_mat.copy(),
             vel[_TWIST_ORDER],  # MuJoCo gives (rot, lin); RobotState wants (lin, rot)
             self._wrench_hat.copy(),
             self._wrench_true.copy(),

@@ -17,6 +17,8 @@ This package is a leaf: numpy + pinocchio only.
 
 from __future__ import annotations
 
+import math
+
 import eigenpy  # pinocchio's Eigen bindings: a 6x6 Cholesky without numpy.linalg's call overhead
 import numpy as np
 import pinocchio as pin
@@ -41,9 +43,10 @@ class CartesianImpedanceController:
         self.data = pin_model.createData()
         self.frame_id = pin_model.getFrameId(tcp_frame)
         nv = pin_model.nv
-        self._q = np.full(nv, np.nan)  # configuration the cached terms belong to
-        self._dq = np.full(nv, np.nan)
+        self._q: np.ndarray | None = None  # the (q, dq) objects the cached terms belong to
+        self._dq: np.ndarray | None = None
         self._err = np.zeros(6)
+        self._err_p, self._err_r = self._err[:3], self._err[3:]  # views, written in place
         self._force = np.zeros(6)
         self._tau = np.zeros(nv)
         self._llt = eigenpy.LLT(np.eye(6))
@@ -74,8 +77,7 @@ class CartesianImpedanceController:
         self.pose = pin.updateFramePlacement(model, data, self.frame_id)
         self.j_minv = self.jacobian @ self.minv
         self.lambda_inv = self.j_minv @ self.jacobian.T
-        self._q[:] = q
-        self._dq[:] = dq
+        self._q, self._dq = q, dq  # references: RobotState arrays are per-tick snapshots
 
     @property
     def lambda_(self) -> np.ndarray:
@@ -83,7 +85,9 @@ class CartesianImpedanceController:
         return np.linalg.inv(self.lambda_inv)
 
     def _ensure_terms(self, q: np.ndarray, dq: np.ndarray) -> None:
-        if not (np.array_equal(q, self._q) and np.array_equal(dq, self._dq)):
+        # Cached per (q, dq) array *objects*: torque(), robot_wrench() and residual_wrench() on the same
+        # RobotState share one model pass. Arrays mutated in place are not detected (states are snapshots).
+        if q is not self._q or dq is not self._dq:
             self.update_terms(q, dq)
 
     def _solve_lambda_inv(self, x: np.ndarray) -> np.ndarray:
@@ -100,11 +104,11 @@ class CartesianImpedanceController:
         Written for speed (about 25 small numpy ops): it runs every millisecond.
         """
         q, dq = state.q, state.dq  # type: ignore[attr-defined]
-        self.update_terms(q, dq)
+        self._ensure_terms(q, dq)
         j, pose = self.jacobian, self.pose
         err = self._err
-        err[:3] = cmd.position_d - pose.translation
-        err[3:] = pin.log3(cmd.rotation_d @ pose.rotation.T)
+        np.subtract(cmd.position_d, pose.translation, out=self._err_p)
+        self._err_r[:] = pin.log3(cmd.rotation_d @ pose.rotation.T)
         k = cmd.stiffness
         # Critical damping per axis with the apparent mass 1 / (J M^-1 J^T)_ii.
         d = 2.0 * np.sqrt(k / self.lambda_inv.diagonal()) if cmd.damping is None else cmd.damping
@@ -112,7 +116,7 @@ class CartesianImpedanceController:
         force += d * (cmd.velocity_d - j @ dq)
         force += cmd.wrench_ff
         kn = cmd.nullspace_stiffness
-        tau0 = (-2.0 * np.sqrt(kn)) * dq
+        tau0 = (-2.0 * math.sqrt(kn)) * dq
         if cmd.q_nullspace is not None:
             tau0 += kn * (cmd.q_nullspace - q)
         # Nullspace: N^T tau0 = tau0 - J^T Lambda J M^-1 tau0; Eq. 2's Lambda xdd_d shares the same solve.

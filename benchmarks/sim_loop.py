@@ -1,0 +1,161 @@
+"""1 kHz closed loop (impedance controller + MuJoCo backend step) vs bare mj_step of the same scene.
+
+Usage: .venv/bin/python benchmarks/sim_loop.py [--task skills/tasks/object_a.yaml] [--seconds 10] [--repeat 3]
+
+Three measurements, each the best of ``--repeat`` runs (the machine is shared):
+
+* closed loop, insertion episode: approach, contact and Table I wiggle/push on Object A for the whole
+  episode (contact-rich), controller.torque + backend.step every ms; the per-step torques are recorded.
+* bare mj_step, same scene and same torques: the recorded torques replayed open loop through plain
+  mj_step (physics only; the trajectory is close to the closed-loop one, so contacts are comparable).
+* bare mj_step vs closed loop in free space: the arm holding its start pose (no contacts).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from skillspec.backends.diagnostics import TABLE_I, WIGGLE_DAMPING
+from skillspec.backends.mujoco_franka import MujocoFrankaBackend
+from skillspec.control.command import ImpedanceCommand
+from skillspec.control.impedance import CartesianImpedanceController
+from skillspec.spec.task import TaskSpec, load_task
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def closed_loop_episode(
+    backend: MujocoFrankaBackend, task: TaskSpec, seconds: float
+) -> tuple[float, np.ndarray, float]:
+    """Run the plain-loop insertion for ``seconds``; returns (wall s, torques (n, 7), final depth m)."""
+    state = backend.reset(task, seed=0)
+    ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
+    rot = backend.hole_frame_nominal[:3, :3]
+    axis = rot[:, 2]
+    cmd = ImpedanceCommand(
+        position_d=state.ee_position.copy(),
+        rotation_d=state.ee_rotation.copy(),
+        stiffness=np.array([1000.0, 1000.0, 1000.0, 40.0, 40.0, 40.0]),
+        q_nullspace=state.q.copy(),
+    )
+    n = int(round(seconds / backend.dt))
+    taus = np.empty((n, 7))
+    # Feed-forward schedule precomputed (the skill layer's cost is not what is measured here).
+    t = np.arange(n) * backend.dt
+    a, f, ph = TABLE_I["amplitude"], TABLE_I["frequency"], TABLE_I["phase"]
+    local = a * np.sin(2 * np.pi * f * t[:, None] + ph)
+    local[:, 2] = a[2]
+    ff = np.hstack([local[:, :3] @ rot.T, local[:, 3:] @ rot.T])
+    start, top = state.ee_position.copy(), backend.hole_frame_nominal[:3, 3]
+    phase, z_contact = 0, 0.0
+    t0 = time.perf_counter()
+    for i in range(n):
+        if phase == 0:  # approach at 20 mm/s until contact
+            cmd.position_d = start + min(1.0, 0.02 * i * backend.dt / 0.013) * (top + 0.003 * axis - start)
+            depth = (state.ee_position - top) @ axis
+            if -state.wrench_ext_hat[:3] @ axis > 3.0 or depth > 0.002:
+                phase, z_contact, i0 = 1, depth, i
+                cmd.stiffness = TABLE_I["stiffness"].copy()
+                cmd.stiffness[2] = 0.0
+                cmd.damping = WIGGLE_DAMPING.copy()
+                cmd.position_d = state.ee_position.copy()
+        elif phase == 1:  # wiggle until entered past the chamfer, then push
+            if (state.ee_position - top) @ axis - z_contact > task.hole.chamfer + 0.0005:
+                phase = 2
+                cmd.position_d = state.ee_position.copy()
+                cmd.wrench_ff = np.zeros(6)
+                cmd.wrench_ff[:3] = axis * a[2]
+            else:
+                cmd.wrench_ff = ff[i - i0]
+        tau = ctl.torque(state, cmd)
+        taus[i] = tau
+        state = backend.step(tau)
+    return time.perf_counter() - t0, taus, backend.insertion_depth()
+
+
+def bare_replay(backend: MujocoFrankaBackend, task: TaskSpec, taus: np.ndarray) -> tuple[float, float, float]:
+    """Plain mj_step with the recorded torques from the same initial state.
+
+    Returns (wall s, fraction of steps with peg-hole contacts, final insertion depth m) so the reader can
+    check the replay saw a comparable amount of contact.
+    """
+    backend.reset(task, seed=0)
+    m, d = backend.model, backend.data
+    in_contact = 0
+    t0 = time.perf_counter()
+    for tau in taus:
+        d.qfrc_applied[:7] = tau
+        mujoco.mj_step(m, d)
+        in_contact += d.ncon > 0
+    wall = time.perf_counter() - t0
+    return wall, in_contact / len(taus), backend.insertion_depth()
+
+
+def free_space(backend: MujocoFrankaBackend, task: TaskSpec, n: int) -> tuple[float, float]:
+    """(closed-loop wall s, bare mj_step wall s) for n steps holding the start pose in free space."""
+    state = backend.reset(task, seed=0)
+    ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
+    cmd = ImpedanceCommand(
+        position_d=state.ee_position.copy(), rotation_d=state.ee_rotation.copy(), q_nullspace=state.q.copy()
+    )
+    t0 = time.perf_counter()
+    for _ in range(n):
+        state = backend.step(ctl.torque(state, cmd))
+    closed = time.perf_counter() - t0
+    backend.reset(task, seed=0)
+    m, d = backend.model, backend.data
+    d.qfrc_applied[:7] = d.qfrc_bias[:7]
+    t0 = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(m, d)
+    return closed, time.perf_counter() - t0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", default=str(ROOT / "skills" / "tasks" / "object_a.yaml"))
+    parser.add_argument("--seconds", type=float, default=10.0, help="simulated episode length, s")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--no-contact-wrench", action="store_true", help="skip the ground-truth contact wrench"
+    )
+    args = parser.parse_args()
+    task = load_task(args.task)
+    backend = MujocoFrankaBackend(contact_wrench=not args.no_contact_wrench)
+    backend.reset(task, 0)  # compile outside the timing
+    n = int(round(args.seconds / task.physics.control_period))
+
+    loop, bare, fs_loop, fs_bare, depth = [], [], [], [], 0.0
+    for _ in range(args.repeat):
+        wall, taus, depth = closed_loop_episode(backend, task, args.seconds)
+        loop.append(wall)
+        wall, contact_share, replay_depth = bare_replay(backend, task, taus)
+        bare.append(wall)
+        c, b = free_space(backend, task, min(n, 3000))
+        fs_loop.append(c)
+        fs_bare.append(b)
+    us = lambda w, k: 1e6 * min(w) / k  # noqa: E731
+    print(f"task {task.name}, {n} steps at {1 / task.physics.control_period:.0f} Hz, best of {args.repeat}")
+    print(f"episode (approach + Table I wiggle + push), final depth {depth * 1e3:.2f} mm:")
+    print(
+        f"  closed loop (controller + backend.step): {us(loop, n):7.2f} us/step  real-time x{args.seconds / min(loop):6.1f}"
+    )
+    print(
+        f"  bare mj_step, same torques replayed:     {us(bare, n):7.2f} us/step  real-time x{args.seconds / min(bare):6.1f}"
+        f"  (contact on {contact_share:.0%} of steps, final depth {replay_depth * 1e3:.2f} mm)"
+    )
+    print(f"  ratio closed / bare:                     {min(loop) / min(bare):7.2f}")
+    k = min(n, 3000)
+    print("free space (holding the start pose):")
+    print(
+        f"  closed loop: {us(fs_loop, k):7.2f} us/step   bare mj_step: {us(fs_bare, k):7.2f} us/step   ratio {min(fs_loop) / min(fs_bare):5.2f}"
+    )
+
+
+if __name__ == "__main__":
+    main()
