@@ -262,6 +262,7 @@ class _Reader:
         self.catalog = catalog_node_types()
         self.instances: dict[str, str] = {}  # instance name -> type id (this document only)
         self.errors: list[SpecError] = []
+        self.docs: list[_Doc] = [doc]  # this file and its includes, whose errors are reported at the end
 
     # -- top level
     def read(self) -> dict[str, Any]:
@@ -279,7 +280,7 @@ class _Reader:
             self._skill(skill)
         self._collect(doc, allow_skill=True)
         self._trees(skill)
-        self.errors[:0] = doc.errors
+        self.errors[:0] = [e for d in self.docs for e in d.errors]
         if self.errors:
             raise SpecErrors(self.errors)
         return self.data
@@ -361,7 +362,7 @@ class _Reader:
                     sub.error(sub.root, (), f"the document element must be <{ROOT}>, found <{sub.root.tag}>")
                 else:
                     self._collect(sub, allow_skill=False)
-                self.errors.extend(sub.errors)
+                self.docs.append(sub)
             finally:
                 ctx.stack.pop()
         except SpecErrors as exc:
