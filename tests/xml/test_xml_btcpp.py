@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SKILLS = ROOT / "skills"
 DATA = ROOT / "tests" / "data" / "xml"
 TICKS = 40
-SHIPPED_TREES = sorted(p for p in SKILLS.glob("*.xml"))
+SHIPPED_TREES = sorted(p for p in SKILLS.glob("*.xml") if not p.name.startswith(("_", ".")))
 
 
 def _scripts(kinds: dict[str, str], seed: int) -> dict[str, list[str]]:
@@ -63,7 +63,7 @@ def test_insertion_scenario_is_identical() -> None:
     assert "Push.halt" in ours[1] and "SUCCESS" in ours[0]
 
 
-def test_handwritten_btcpp_subtrees_import_tick_and_export() -> None:
+def test_handwritten_btcpp_subtrees_import_tick_and_export(tmp_path: Path) -> None:
     path = DATA / "btcpp_subtrees.xml"
     skill = load_skill(path)
     assert skill.name == "Main" and set(skill.subtrees) == {"InsertLoop", "AlignThenPush"}
@@ -74,12 +74,9 @@ def test_handwritten_btcpp_subtrees_import_tick_and_export() -> None:
     _compare(path.read_text(encoding="utf-8"), skill, range(60))
     # export (compact form) loads in BT.CPP, ticks the same, and re-imports to the same model
     exported = skill_to_xml(skill)
-    out = path.parent / "_exported_tmp.xml"
-    try:
-        out.write_text(exported, encoding="utf-8")
-        again = load_skill(out)
-    finally:
-        out.unlink(missing_ok=True)
+    out = tmp_path / "exported.xml"
+    out.write_text(exported, encoding="utf-8")
+    again = load_skill(out)
     assert again == skill
     _compare(exported, again, range(20))
 

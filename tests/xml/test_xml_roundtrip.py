@@ -5,6 +5,7 @@ validators (lxml XMLSchema for XML, jsonschema for YAML)."""
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -23,8 +24,8 @@ from skillspec.spec.skill import SkillSpec
 
 ROOT = Path(__file__).resolve().parents[2]
 SKILLS = ROOT / "skills"
-YAML_SKILLS = sorted(SKILLS.glob("*.yaml"))
-XML_SKILLS = sorted(SKILLS.glob("*.xml"))
+YAML_SKILLS = sorted(p for p in SKILLS.glob("*.yaml") if not p.name.startswith(("_", ".")))  # skip temporaries
+XML_SKILLS = sorted(p for p in SKILLS.glob("*.xml") if not p.name.startswith(("_", ".")))
 CLI = [str(Path(sys.executable).parent / "skillspec")]
 
 
@@ -34,29 +35,26 @@ def _model(text: str, suffix: str, file: str) -> SkillSpec:
 
 
 @pytest.mark.parametrize("path", YAML_SKILLS, ids=lambda p: p.name)
-def test_yaml_xml_yaml_round_trip(path: Path) -> None:
-    original = _model(path.read_text(encoding="utf-8"), "yaml", str(path))
-    xml1 = convert_text(path, "xml")
-    via_xml = _model(xml1, "xml", "x.xml")
-    assert via_xml == original
-    # back to YAML, placed next to the original so that extends/schema paths stay valid
-    tmp_xml = path.with_name(f"_rt_{path.stem}.xml")
-    tmp_yaml = path.with_name(f"_rt_{path.stem}.yaml")
-    try:
-        tmp_xml.write_text(xml1, encoding="utf-8")
-        yaml1 = convert_text(tmp_xml, "yaml", out_dir=path.parent)
-        assert _model(yaml1, "yaml", "y.yaml") == original
-        tmp_yaml.write_text(yaml1, encoding="utf-8")
-        xml2 = convert_text(tmp_yaml, "xml")
-        yaml2 = convert_text(tmp_xml, "yaml", out_dir=path.parent)
-        assert xml2 == xml1, "XML text not stable on the second round trip"
-        assert yaml2 == yaml1
-        # the merged (extends-resolved) skill is the same whichever format the file is in
-        if not original.abstract:
-            assert load_skill(tmp_xml) == load_skill(path) == load_skill(tmp_yaml)
-    finally:
-        tmp_xml.unlink(missing_ok=True)
-        tmp_yaml.unlink(missing_ok=True)
+def test_yaml_xml_yaml_round_trip(path: Path, tmp_path: Path) -> None:
+    # work on copies (the files a skill extends come along), never next to the shipped files
+    for f in YAML_SKILLS:
+        shutil.copy(f, tmp_path / f.name)
+    src = tmp_path / path.name
+    original = _model(src.read_text(encoding="utf-8"), "yaml", str(src))
+    xml1 = convert_text(src, "xml")
+    assert _model(xml1, "xml", "x.xml") == original
+    tmp_xml, tmp_yaml = tmp_path / f"rt_{path.stem}.xml", tmp_path / f"rt_{path.stem}.yaml"
+    tmp_xml.write_text(xml1, encoding="utf-8")
+    yaml1 = convert_text(tmp_xml, "yaml", out_dir=tmp_path)
+    assert _model(yaml1, "yaml", "y.yaml") == original
+    tmp_yaml.write_text(yaml1, encoding="utf-8")
+    xml2 = convert_text(tmp_yaml, "xml")
+    yaml2 = convert_text(tmp_xml, "yaml", out_dir=tmp_path)
+    assert xml2 == xml1, "XML text not stable on the second round trip"
+    assert yaml2 == yaml1
+    # the merged (extends-resolved) skill is the same whichever format the file is in
+    if not original.abstract:
+        assert load_skill(tmp_xml) == load_skill(src) == load_skill(tmp_yaml) == load_skill(path)
 
 
 @pytest.mark.parametrize("path", XML_SKILLS, ids=lambda p: p.name)
