@@ -30,9 +30,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def closed_loop_episode(
-    backend: MujocoFrankaBackend, task: TaskSpec, seconds: float
-) -> tuple[float, np.ndarray, float]:
-    """Run the plain-loop insertion for ``seconds``; returns (wall s, torques (n, 7), final depth m)."""
+    backend: MujocoFrankaBackend, task: TaskSpec, seconds: float, split: bool = False
+) -> tuple[float, np.ndarray, float, float]:
+    """Run the plain-loop insertion for ``seconds``.
+
+    Returns (wall s, torques (n, 7), final depth m, wall s inside controller.torque). With ``split`` the
+    controller is timed separately (two extra perf_counter calls per step); otherwise that entry is 0.
+    """
     state = backend.reset(task, seed=0)
     ctl = CartesianImpedanceController(backend.pin_model, backend.tcp_frame)
     rot = backend.hole_frame_nominal[:3, :3]
@@ -52,7 +56,7 @@ def closed_loop_episode(
     local[:, 2] = a[2]
     ff = np.hstack([local[:, :3] @ rot.T, local[:, 3:] @ rot.T])
     start, top = state.ee_position.copy(), backend.hole_frame_nominal[:3, 3]
-    phase, z_contact = 0, 0.0
+    phase, z_contact, t_ctl = 0, 0.0, 0.0
     t0 = time.perf_counter()
     for i in range(n):
         if phase == 0:  # approach at 20 mm/s until contact
@@ -72,10 +76,15 @@ def closed_loop_episode(
                 cmd.wrench_ff[:3] = axis * a[2]
             else:
                 cmd.wrench_ff = ff[i - i0]
-        tau = ctl.torque(state, cmd)
+        if split:
+            tc = time.perf_counter()
+            tau = ctl.torque(state, cmd)
+            t_ctl += time.perf_counter() - tc
+        else:
+            tau = ctl.torque(state, cmd)
         taus[i] = tau
         state = backend.step(tau)
-    return time.perf_counter() - t0, taus, backend.insertion_depth()
+    return time.perf_counter() - t0, taus, backend.insertion_depth(), t_ctl
 
 
 def bare_replay(backend: MujocoFrankaBackend, task: TaskSpec, taus: np.ndarray) -> tuple[float, float, float]:
@@ -132,7 +141,7 @@ def main() -> None:
 
     loop, bare, fs_loop, fs_bare, depth = [], [], [], [], 0.0
     for _ in range(args.repeat):
-        wall, taus, depth = closed_loop_episode(backend, task, args.seconds)
+        wall, taus, depth, _ = closed_loop_episode(backend, task, args.seconds)
         loop.append(wall)
         wall, contact_share, replay_depth = bare_replay(backend, task, taus)
         bare.append(wall)
@@ -150,6 +159,11 @@ def main() -> None:
         f"  (contact on {contact_share:.0%} of steps, final depth {replay_depth * 1e3:.2f} mm)"
     )
     print(f"  ratio closed / bare:                     {min(loop) / min(bare):7.2f}")
+    wall, _, _, t_ctl = closed_loop_episode(backend, task, args.seconds, split=True)
+    print(
+        f"  split (one extra run): controller.torque {1e6 * t_ctl / n:.2f} us/step, backend.step + loop "
+        f"{1e6 * (wall - t_ctl) / n:.2f} us/step, of which bare physics ~{us(bare, n):.2f}"
+    )
     k = min(n, 3000)
     print("free space (holding the start pose):")
     print(

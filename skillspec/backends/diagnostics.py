@@ -101,6 +101,8 @@ class PressResult:
     """mean over the last half of the push of the deepest penetration, m"""
     contact_force: float
     """ground-truth lateral contact force at the end, N"""
+    estimated_force: float
+    """lateral force of the Franka-like estimate wrench_ext_hat at the end, N"""
 
 
 def press_against_wall(
@@ -130,7 +132,10 @@ def press_against_wall(
         if i > steps // 2:
             late.append(pen)
     lateral = frame[:3, :3].T @ state.contact_wrench_true[:3]
-    return PressResult(worst, float(np.mean(late)), float(np.hypot(lateral[0], lateral[1])))
+    estimated = frame[:3, :3].T @ state.wrench_ext_hat[:3]
+    return PressResult(
+        worst, float(np.mean(late)), float(np.hypot(lateral[0], lateral[1])), float(np.hypot(*estimated[:2]))
+    )
 
 
 def slide_to_bottom(

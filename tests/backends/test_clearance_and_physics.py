@@ -36,6 +36,7 @@ def test_penetration_below_half_clearance_at_20N(backend: MujocoFrankaBackend, n
     for direction in [(1.0, 0.0), (0.0, -1.0)]:
         res = diagnostics.press_against_wall(backend, task, force=20.0, direction=direction, duration=0.4)
         assert res.contact_force == pytest.approx(20.0, rel=0.05)
+        assert res.estimated_force == pytest.approx(res.contact_force, rel=0.02)  # joint-torque estimate
         assert res.max_penetration < task.hole.clearance / 2, res
 
 
