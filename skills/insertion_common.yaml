@@ -73,5 +73,5 @@ estimator:          # paper Sec. II-C, Algorithm 1
 success:
   condition: Inserted
 failure:
-  timeout: 15.0       # s, t_max (also normalises the cost, Eq. 11)
+  timeout: 30.0       # s, t_max (also normalises the cost, Eq. 11)
   max_force: 60.0     # N

@@ -16,13 +16,13 @@ fsm:
     contact:
       action: Contact
       transitions:
-        - {when: ContactEstablished, to: wiggle}
+        - {when: succeeded, to: wiggle}    # Contact succeeds once the axial force exceeds its threshold
         - {when: failed, to: failed}
     wiggle:
       action: Wiggle
       transitions:
         - {when: Inserted, to: inserted}
-        - {after: 15.0, to: timed_out}
+        - {after: 30.0, to: timed_out}
     inserted: {terminal: success}
     failed: {terminal: failure}
     timed_out: {terminal: failure}

@@ -32,4 +32,4 @@ stuck = _estimator_in(ContactState.STUCK)
 def inserted(args: InsertedArgs, ctx: SkillContext) -> Condition:
     """True once the TCP depth x_z reaches ``depth - tolerance`` (m)."""
     goal = args.depth - args.tolerance
-    return lambda node=None: ctx.x_task[2] >= goal
+    return lambda node=None: bool(ctx.x_task[2] >= goal)

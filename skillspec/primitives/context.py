@@ -27,13 +27,18 @@ class SkillContext:
         x_task: TCP position in the task frame (3,), m; ``x_task[2]`` is the insertion depth x_z.
         v_task: TCP linear velocity in the task frame (3,), m/s.
         wrench_ext_task: estimated external wrench on the TCP in the task frame (6,), N, Nm.
-        wrench_robot_task: wrench the robot exerts, F_r and tau_r of Eq. 8, in the task frame (6,), N, Nm.
+        wrench_ext_task_filtered: the same, low-pass filtered with time constant ``force_filter_tau`` s.
+        wrench_robot_task: wrench the robot exerts on the peg, F_r and tau_r of Eq. 8, task frame (6,), N, Nm.
         wrench_ff_task: the feed-forward wrench last commanded, task frame (6,), N, Nm (Push keeps it).
         insertion_start: time contact was established, s (None during pre-insertion).
     """
 
-    def __init__(self, task_frame: np.ndarray, estimator: ContactStateEstimator, dt: float = 0.001) -> None:
+    def __init__(self, task_frame: np.ndarray, estimator: ContactStateEstimator, dt: float = 0.001,
+                 force_filter_tau: float = 0.01) -> None:
         self.dt = dt
+        # first-order low-pass of the external wrench: single-tick impact spikes of stiff contacts must
+        # not count as "contact established" (the peg may bounce off a chamfer)
+        self._force_alpha = dt / (force_filter_tau + dt)
         self.task_rotation = np.array(task_frame[:3, :3], dtype=float)
         self.task_origin = np.array(task_frame[:3, 3], dtype=float)
         self._rot_t = self.task_rotation.T.copy()
@@ -46,14 +51,21 @@ class SkillContext:
         self.x_task = np.zeros(3)
         self.v_task = np.zeros(3)
         self.wrench_ext_task = np.zeros(6)
+        self.wrench_ext_task_filtered = np.zeros(6)
         self.wrench_robot_task = np.zeros(6)
         self.wrench_ff_task = np.zeros(6)
         self.insertion_start: float | None = None
 
     # -- per tick, called by the episode loop ------------------------------------------------------
-    def observe(self, state: RobotState, wrench_robot: np.ndarray) -> None:
-        """Take this tick's measurement; ``wrench_robot`` is F_r, tau_r (Eq. 8) in the base frame."""
+    def observe(self, state: RobotState, wrench_robot_tcp: np.ndarray) -> None:
+        """Take this tick's measurement.
+
+        Args:
+            state: the backend's measured state.
+            wrench_robot_tcp: F_r, tau_r of Eq. 8 in the TCP (body) frame (6,), N, Nm.
+        """
         rt = self._rot_t
+        tcp_to_task = rt @ state.ee_rotation
         self.state = state
         self.time = state.time
         self.x_task = rt @ (state.ee_position - self.task_origin)
@@ -61,8 +73,9 @@ class SkillContext:
         w = state.wrench_ext_hat
         self.wrench_ext_task[:3] = rt @ w[:3]
         self.wrench_ext_task[3:] = rt @ w[3:]
-        self.wrench_robot_task[:3] = rt @ wrench_robot[:3]
-        self.wrench_robot_task[3:] = rt @ wrench_robot[3:]
+        self.wrench_ext_task_filtered += self._force_alpha * (self.wrench_ext_task - self.wrench_ext_task_filtered)
+        self.wrench_robot_task[:3] = tcp_to_task @ wrench_robot_tcp[:3]
+        self.wrench_robot_task[3:] = tcp_to_task @ wrench_robot_tcp[3:]
 
     @property
     def depth(self) -> float:
@@ -74,14 +87,23 @@ class SkillContext:
         """Force with which the environment pushes the peg back out of the hole, N (> 0 in contact).
 
         The estimated external wrench is the force the environment exerts on the TCP, so a surface
-        resisting the insertion gives a negative task-z component.
+        resisting the insertion gives a negative task-z component. Low-pass filtered (``force_filter_tau``).
         """
-        return float(-self.wrench_ext_task[2])
+        return float(-self.wrench_ext_task_filtered[2])
+
+    @property
+    def contact_force_norm(self) -> float:
+        """Norm of the low-pass filtered external force, N (what the force limit watches)."""
+        return float(np.linalg.norm(self.wrench_ext_task_filtered[:3]))
 
     @property
     def residual_force_z(self) -> float:
-        """f_res,z = F_r,z - F_ext,z along the insertion axis (Eq. 9), N."""
-        return float(self.wrench_robot_task[2] - self.wrench_ext_task[2])
+        """f_res,z = F_r,z - F_ext,z along the insertion axis (Eq. 9), N.
+
+        F_ext of Eq. 9 is the force the peg exerts on the environment, i.e. minus ``wrench_ext_task``
+        (the environment's force on the TCP), so f_res is the net axial force on the peg.
+        """
+        return float(self.wrench_robot_task[2] + self.wrench_ext_task[2])
 
     # -- written by primitives ---------------------------------------------------------------------
     def command_task(self, position_task: np.ndarray, stiffness_translational: float,

@@ -1,0 +1,217 @@
+"""``skillspec run``, ``plot`` and ``compare``: run episodes in simulation and show what happened."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+import yaml
+
+from skillspec.cli.output import console, err_console
+from skillspec.io.errors import SpecError, SpecErrors
+
+_SET = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)=(.+)$")
+
+
+class UsageError(typer.Exit):
+    """Print ``message`` on stderr and exit 1 (bad input, not a bug)."""
+
+    def __init__(self, message: str) -> None:
+        err_console.print(f"skillspec: {message}", markup=False)
+        super().__init__(1)
+
+
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """``["a_z=5", "K=[1, 2]"]`` -> ``{"a_z": 5.0, "K": [1.0, 2.0]}`` (values read as YAML numbers)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        m = _SET.match(item.strip())
+        if not m:
+            raise UsageError(f"--set {item!r}: expected name=value, e.g. --set a_z=5.0")
+        name, text = m.groups()
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            value = None
+        if isinstance(value, bool) or not (
+            isinstance(value, int | float) or (isinstance(value, list) and all(
+                isinstance(v, int | float) and not isinstance(v, bool) for v in value))):
+            raise UsageError(f"--set {item!r}: the value must be a number or a list of numbers")
+        out[name] = [float(v) for v in value] if isinstance(value, list) else float(value)
+    return out
+
+
+def _resolve_target(target: Path, task: Path | None, seed: int | None,
+                    overrides: dict[str, Any]) -> tuple[Any, Path, int]:
+    """Skill (with overrides applied), task path and seed from a run config or a skill file + --task."""
+    from skillspec.cli.cmd_spec import _detect_kind
+    from skillspec.compiler import load_run, load_skill
+
+    if not target.is_file():
+        raise UsageError(f"{target}: no such file")
+    if _detect_kind(target) == "run":
+        run, skill = load_run(target)
+        task_path = task or Path(run.task)
+        seed = run.seed if seed is None else seed
+    else:
+        if task is None:
+            raise UsageError(f"{target} is a skill file: name the task with --task FILE "
+                             "(or pass a run config that names both)")
+        skill = load_skill(target)
+        task_path, seed = task, 0 if seed is None else seed
+    if overrides:
+        try:
+            skill = skill.with_parameter_values(overrides)
+        except ValueError as exc:
+            raise SpecErrors([SpecError("--set", 0, 0, "set", str(exc))]) from None
+    if not task_path.is_file():
+        raise UsageError(f"{task_path}: no such task file")
+    return skill, task_path, seed
+
+
+def _fmt_time(t: float | None) -> str:
+    return "-" if t is None else f"{t:.3f} s"
+
+
+def print_result(result: Any) -> None:
+    """The short result table of one episode."""
+    from rich.table import Table
+
+    ok = result.success
+    table = Table(title=f"{result.outcome.upper()}: {result.message}", title_style="bold green" if ok else "bold red",
+                  show_header=False, box=None)
+    table.add_column(style="bold")
+    table.add_column()
+    phases = result.phase_times
+    rows = [
+        ("execution time", f"{result.t_exe:.3f} s (t_max {result.t_max:g} s)"),
+        ("pre-insertion", _fmt_time(phases["pre_insertion"])),
+        ("insertion", _fmt_time(phases["insertion"])),
+        ("T1 stuck->unstuck", _fmt_time(result.events["T1"])),
+        ("T2 aligned", _fmt_time(result.events["T2"])),
+        ("T3 done", _fmt_time(result.events["T3"])),
+        ("final depth", f"{result.final_depth * 1e3:.2f} mm"),
+        ("max force (est / true)", f"{result.max_force:.1f} N / {result.max_force_true:.1f} N"),
+        ("cost (Eq. 11)", f"{result.cost:.4f}"),
+        ("limit violations", ", ".join(f"{k} {v}" for k, v in result.limit_violations.items())),
+    ]
+    for k, v in rows:
+        table.add_row(k, v)
+    console.print(table)
+
+
+def _write_outputs(result: Any, out: Path, plot: bool) -> list[Path]:
+    from skillspec.episode.plot import save_episode_plot
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    (out / "result.json").write_text(json.dumps(result.summary(), indent=2) + "\n", encoding="utf-8")
+    written.append(out / "result.json")
+    if result.trace is not None:
+        written.append(result.trace.save(out / "trace.npz"))
+        if plot:
+            written.append(save_episode_plot([result.trace], out / "episode.png"))
+    return written
+
+
+def run(
+    target: Annotated[Path, typer.Argument(help="Run config (skill + task + seed) or a skill file.")],
+    task: Annotated[Path | None, typer.Option(help="Task file (required with a skill file).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Episode seed (default: the run config's, else 0).")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="Override a parameter: name=value.")] = None,
+    out: Annotated[Path | None, typer.Option(help="Output directory (default runs/<skill>_<task>_seed<S>).")] = None,
+    no_plot: Annotated[bool, typer.Option("--no-plot", help="Skip the PNG figure.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+    viewer: Annotated[bool, typer.Option("--viewer", help="Watch in MuJoCo's viewer (needs a display).")] = False,
+    video: Annotated[Path | None, typer.Option(help="Render the episode offscreen to a .gif or .mp4.")] = None,
+) -> None:
+    """Run one episode at 1 kHz in MuJoCo; print the result, save trace.npz, result.json and episode.png."""
+    from skillspec.episode.runner import run_episode
+    from skillspec.episode.visual import VisualUnavailable, make_observer
+
+    skill, task_path, seed = _resolve_target(target, task, seed, parse_overrides(set_ or []))
+    try:
+        observer = make_observer(viewer=viewer, video=video)
+        if not as_json:
+            console.print(f"running {skill.name} ({skill.kind}) on {task_path} with seed {seed} ...",
+                          markup=False)
+        try:
+            result = run_episode(skill, task_path, seed=seed, observer=observer)
+        finally:
+            if observer is not None:
+                observer.close()
+    except VisualUnavailable as exc:
+        raise UsageError(str(exc)) from None
+    out = out or Path("runs") / f"{skill.name}_{Path(task_path).stem}_seed{seed}"
+    written = _write_outputs(result, out, plot=not no_plot)
+    if as_json:
+        print(json.dumps({**result.summary(), "files": [str(p) for p in written]}, indent=2))
+    else:
+        print_result(result)
+        for p in written:
+            console.print(f"wrote {p}", markup=False)
+        if observer is not None and video is not None:
+            console.print(f"wrote {video}", markup=False)
+    raise typer.Exit(0 if result.success else 3)
+
+
+def plot(
+    traces: Annotated[list[Path], typer.Argument(help="trace.npz files written by `skillspec run`.")],
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="PNG to write (default: beside the trace).")] = None,
+) -> None:
+    """Redraw the Fig. 3-style figure from saved traces (several traces side by side)."""
+    from skillspec.episode.plot import save_episode_plot
+    from skillspec.episode.trace import TraceFormatError, load_trace
+
+    try:
+        loaded = [load_trace(p) for p in traces]
+    except TraceFormatError as exc:
+        raise UsageError(str(exc)) from None
+    path = output or traces[0].with_suffix(".png")
+    save_episode_plot(loaded, path)
+    console.print(f"wrote {path}", markup=False)
+
+
+def compare(
+    targets: Annotated[list[Path], typer.Argument(help="Two or more run configs, skill files or trace.npz files.")],
+    task: Annotated[Path | None, typer.Option(help="Task file for skill-file targets.")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed for every run (default: each run config's, else 0).")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="Override a parameter in every run: name=value.")] = None,
+    output: Annotated[Path, typer.Option("-o", "--output", help="PNG to write.")] = Path("runs/compare.png"),
+) -> None:
+    """Run (or load) several episodes with the same parameters and seed and draw them side by side."""
+    from skillspec.episode.plot import save_episode_plot
+    from skillspec.episode.runner import run_episode
+    from skillspec.episode.trace import TraceFormatError, load_trace
+
+    if len(targets) < 2:
+        raise UsageError("compare needs at least two targets (e.g. the BT and the FSM run configs)")
+    overrides = parse_overrides(set_ or [])
+    traces, titles = [], []
+    for target in targets:
+        if target.suffix == ".npz":
+            try:
+                trace = load_trace(target)
+            except TraceFormatError as exc:
+                raise UsageError(str(exc)) from None
+            res = trace.meta.get("result", {})
+        else:
+            skill, task_path, s = _resolve_target(target, task, seed, overrides)
+            console.print(f"running {skill.name} on {task_path} with seed {s} ...", markup=False)
+            result = run_episode(skill, task_path, seed=s)
+            print_result(result)
+            trace, res = result.trace, result.summary()
+        traces.append(trace)
+        titles.append(f"{trace.meta.get('skill', '?')}: {res.get('outcome', '?')} in {res.get('t_exe', 0):.2f} s")
+    save_episode_plot(traces, output, titles=titles)
+    console.print(f"wrote {output}", markup=False)
+
+
+def register(app: typer.Typer) -> None:
+    """Add run, plot and compare to the app."""
+    app.command()(run)
+    app.command()(plot)
+    app.command()(compare)

@@ -1,0 +1,283 @@
+"""One insertion episode: a pure function of (skill, parameters, task, seed).
+
+Every tick (1 ms): observe the state in the task frame -> update the contact-state estimator -> tick the
+behavior tree or FSM (the active primitive writes the impedance set-point) -> check the skill's success
+and failure conditions -> controller (Eq. 2) -> backend step. Everything is built inside
+:func:`run_episode`, so it can run in another process and returns its trace and cost.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from skillspec.backends.mujoco_franka import MujocoFrankaBackend, SimulationDiverged
+from skillspec.compiler import check, compile_skill, load_skill
+from skillspec.control.impedance import CartesianImpedanceController
+from skillspec.episode.trace import Column, Trace, TraceRecorder, column_units
+from skillspec.estimation import ContactState, ContactStateEstimator, StateEvent
+from skillspec.learning.cost import insertion_cost
+from skillspec.learning.parameters import ParameterSpace
+from skillspec.primitives.builtin import install_builtin_behaviours
+from skillspec.primitives.catalog import CATALOG
+from skillspec.primitives.context import SkillContext
+from skillspec.runtime import Tree
+from skillspec.runtime.status import FAILURE, SUCCESS
+from skillspec.spec.checks import LeafInstance, SkillChecker
+from skillspec.spec.skill import SkillSpec
+from skillspec.spec.task import TaskSpec, load_task
+
+#: episode outcomes; only "success" counts as an insertion
+OUTCOMES = ("success", "failure", "timeout", "force_limit", "diverged")
+
+TRACE_COLUMNS = [
+    Column("time", 1, "s", description="simulated time since reset"),
+    Column("x_task", 3, "m", description="TCP position in the believed task frame (z = insertion depth)"),
+    Column("v_task", 3, "m/s", description="TCP linear velocity in the task frame"),
+    Column("x_true", 3, "m", description="TCP position in the true hole frame"),
+    Column("wrench_ff", 6, "N, Nm", description="commanded feed-forward wrench F_ff, task frame"),
+    Column("wrench_robot", 6, "N, Nm", description="robot wrench F_r, tau_r (Eq. 8), task frame"),
+    Column("wrench_ext", 6, "N, Nm", description="estimated external wrench on the TCP, task frame"),
+    Column("wrench_contact_true", 6, "N, Nm", description="ground-truth contact wrench on the peg, base frame"),
+    Column("f_res_z", 1, "N", description="residual force along the insertion axis (Eq. 9)"),
+    Column("stiffness", 6, "N/m, Nm/rad", description="commanded stiffness diagonal K(t)"),
+    Column("tau", 7, "Nm", description="commanded joint torques after limits"),
+    Column("estimator_state", 1, "", "i1", "ContactState code (see meta.estimator_state_names)"),
+    Column("zscore", 1, "", description="moving z-score of filtered x_z"),
+    Column("leaf", 1, "", "i2", "index of the active leaf in meta.leaf_names (-1: none)"),
+]
+
+
+@dataclass
+class EpisodeResult:
+    """Outcome of one episode. Times in s, forces in N, distances in m."""
+
+    outcome: str
+    message: str
+    t_exe: float
+    t_max: float
+    cost: float
+    t_contact: float | None
+    events: dict[str, float | None]
+    max_force: float
+    max_force_true: float
+    mean_distance: float
+    final_depth: float
+    ticks: int
+    seed: int
+    limit_violations: dict[str, int]
+    parameters: dict[str, float]
+    trace: Trace | None = field(default=None, repr=False)
+
+    @property
+    def success(self) -> bool:
+        """True only for a completed insertion."""
+        return self.outcome == "success"
+
+    @property
+    def phase_times(self) -> dict[str, float | None]:
+        """Pre-insertion (Approach + Contact) and insertion durations, s."""
+        if self.t_contact is None:
+            return {"pre_insertion": None, "insertion": None}
+        return {"pre_insertion": self.t_contact, "insertion": self.t_exe - self.t_contact}
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-friendly summary (no trace)."""
+        return {
+            "outcome": self.outcome, "success": self.success, "message": self.message, "seed": self.seed,
+            "t_exe": self.t_exe, "t_max": self.t_max, "cost": self.cost, "phase_times": self.phase_times,
+            "events": self.events, "max_force": self.max_force, "max_force_true": self.max_force_true,
+            "mean_distance": self.mean_distance, "final_depth": self.final_depth, "ticks": self.ticks,
+            "limit_violations": self.limit_violations, "parameters": self.parameters,
+        }
+
+
+def _with_parameters(skill: SkillSpec, params: Mapping[str, Any] | np.ndarray | None) -> SkillSpec:
+    if params is None:
+        return skill
+    if isinstance(params, Mapping):
+        return skill.with_parameter_values(dict(params))
+    return ParameterSpace.from_skill(skill).with_vector(np.asarray(params, dtype=float))
+
+
+class _LeafBinder:
+    """Builds each leaf's behaviour against the episode's context and numbers the action leaves."""
+
+    def __init__(self, ctx: SkillContext) -> None:
+        self.ctx = ctx
+        self.names: list[str] = []
+        self.active = -1
+
+    def __call__(self, leaf: LeafInstance) -> Any:
+        builder = CATALOG[leaf.type_id].builder
+        if builder is None:
+            raise TypeError(f"leaf type '{leaf.type_id}' has no behaviour (no builder registered)")
+        behaviour = builder(leaf.args, self.ctx)
+        if leaf.kind == "condition":
+            return behaviour
+        index = len(self.names)
+        self.names.append(leaf.name)
+        return self._tracked(behaviour, index)
+
+    def _tracked(self, behaviour: Any, index: int) -> tuple[Callable, Callable, Callable]:
+        # the trace shows which primitive commanded the robot: the last action started or running
+        start, running, halted = behaviour.on_start, behaviour.on_running, behaviour.on_halted
+
+        def on_start(node: object) -> int:
+            self.active = index
+            return start(node)
+
+        def on_running(node: object) -> int:
+            self.active = index
+            return running(node)
+
+        return on_start, on_running, halted
+
+
+def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed: int = 0,
+                params: Mapping[str, Any] | np.ndarray | None = None, *, record: bool = True,
+                backend: MujocoFrankaBackend | None = None, observer: Any = None) -> EpisodeResult:
+    """Run one episode of ``skill`` on ``task`` and return its outcome, cost and (optionally) trace.
+
+    Args:
+        skill: skill file path or a loaded :class:`SkillSpec`.
+        task: task file path or a :class:`TaskSpec`.
+        seed: seeds the hole-pose uncertainty of the task; same inputs and seed give the same result.
+        params: parameter values by name, or a learnable-parameter vector (``ParameterSpace`` order).
+        record: keep the per-tick trace (turn off for speed in tuning).
+        backend: reuse a backend (its compiled-scene cache) instead of creating one.
+        observer: optional object whose ``on_tick(backend)`` is called after every step (viewer, video).
+
+    Raises:
+        SpecErrors: the skill or task file is invalid (before any simulation).
+    """
+    install_builtin_behaviours()
+    spec = load_skill(skill) if not isinstance(skill, SkillSpec) else skill
+    spec = _with_parameters(spec, params)
+    task_spec = load_task(task) if not isinstance(task, TaskSpec) else task
+    t_max = spec.failure.timeout if spec.failure.timeout is not None else task_spec.time_limit
+    max_force_limit = spec.failure.max_force
+
+    backend = backend or MujocoFrankaBackend()
+    state = backend.reset(task_spec, seed)
+    dt = backend.dt
+    controller = CartesianImpedanceController(backend.pin_model)
+    est_spec = spec.estimator
+    estimator = ContactStateEstimator(dt=dt, epsilon=est_spec.epsilon, z_threshold=est_spec.z_threshold,
+                                      alpha=est_spec.alpha, window_s=est_spec.window,
+                                      filter_n=est_spec.filter_length)
+    ctx = SkillContext(backend.hole_frame_nominal, estimator, dt)
+    binder = _LeafBinder(ctx)
+    clock = [0.0]
+    program = compile_skill(spec, None, binder, clock=lambda: clock[0])
+    checker = check(spec)
+    success_check = _bind_condition(spec.success.condition, checker, ctx)
+    failure_checks = [_bind_condition(name, checker, ctx) for name in spec.failure.conditions]
+
+    recorder = TraceRecorder(TRACE_COLUMNS, capacity=int(t_max / dt) + 2) if record else None
+    goal = np.array([0.0, 0.0, task_spec.hole.depth])
+    distance_sum, max_force, max_force_true = 0.0, 0.0, 0.0
+    outcome, message, ticks = "timeout", f"time limit t_max = {t_max:g} s reached", 0
+    n_max = int(round(t_max / dt))
+    x_true = backend.tcp_in_hole(True)
+    try:
+        for ticks in range(1, n_max + 1):  # noqa: B007 (ticks is read after the loop)
+            clock[0] = state.time
+            ctx.observe(state, controller.robot_wrench(state))
+            if ctx.insertion_start is not None:
+                estimator.update(ctx.depth, float(ctx.v_task[2]), ctx.residual_force_z)
+            status = program.tick_once()
+            tau = controller.torque(state, ctx.command)
+            x_true = backend.tcp_in_hole(True)
+            distance_sum += float(np.linalg.norm(x_true - goal))
+            force = ctx.contact_force_norm
+            max_force = max(max_force, force)
+            max_force_true = max(max_force_true, float(np.linalg.norm(state.contact_wrench_true[:3])))
+            if recorder is not None:
+                _record(recorder, state, ctx, x_true, tau, estimator, binder.active)
+            if success_check is not None and success_check(None) or status == SUCCESS:
+                outcome, message = "success", "inserted"
+                break
+            if status == FAILURE:
+                outcome, message = "failure", f"the {spec.kind} returned FAILURE"
+                break
+            failed = next((n for n, c in zip(spec.failure.conditions, failure_checks, strict=True) if c(None)), None)
+            if failed is not None:
+                outcome, message = "failure", f"failure condition '{failed}' holds"
+                break
+            if max_force_limit is not None and force > max_force_limit:
+                outcome, message = "force_limit", f"contact force {force:.1f} N exceeds max_force {max_force_limit:g} N"
+                break
+            state = backend.step(tau)
+            if observer is not None:
+                observer.on_tick(backend)
+    except SimulationDiverged as exc:
+        outcome, message = "diverged", f"simulation diverged: {exc}"
+    except ValueError as exc:  # the estimator refuses NaN input when the state has diverged
+        if np.all(np.isfinite(state.q)):
+            raise
+        outcome, message = "diverged", f"simulation diverged: {exc}"
+    program.halt()
+
+    t_exe = min(state.time, t_max)
+    mean_distance = distance_sum / max(ticks, 1)
+    events = {"T1": _event_time(estimator.t1), "T2": _event_time(estimator.t2),
+              "T3": t_exe if outcome == "success" else None}
+    space = ParameterSpace.from_skill(spec)
+    parameters = space.to_dict(space.to_vector())
+    result = EpisodeResult(
+        outcome=outcome, message=message, t_exe=t_exe, t_max=t_max,
+        cost=insertion_cost(outcome == "success", t_exe, t_max, mean_distance),
+        t_contact=ctx.insertion_start, events=events, max_force=max_force, max_force_true=max_force_true,
+        mean_distance=mean_distance, final_depth=float(x_true[2]), ticks=ticks, seed=seed,
+        limit_violations=dict(backend.limit_violations), parameters=parameters,
+    )
+    if recorder is not None:
+        meta = {
+            "skill": spec.name, "skill_kind": spec.kind, "task": task_spec.name,
+            "title": f"{spec.name} on {task_spec.name}, seed {seed}: {outcome} in {t_exe:.3f} s",
+            "units": column_units(recorder.columns), "leaf_names": binder.names,
+            "estimator_state_names": [s.name for s in ContactState], "events": events,
+            "result": result.summary(), "tree": program.pretty() if isinstance(program, Tree) else None,
+        }
+        result.trace = Trace(recorder.arrays(), meta)
+    return result
+
+
+def _event_time(event: StateEvent | None) -> float | None:
+    return None if event is None else float(event.time)
+
+
+def _bind_condition(name: str | None, checker: SkillChecker, ctx: SkillContext) -> Callable[[object], bool] | None:
+    """A skill-level success/failure condition (instance or type name) bound to the context."""
+    if name is None:
+        return None
+    leaf = checker.leaf(name)
+    assert leaf is not None, "checked with the skill"
+    builder = CATALOG[leaf.type_id].builder
+    assert builder is not None
+    return builder(leaf.args, ctx)
+
+
+def _record(rec: TraceRecorder, state: Any, ctx: SkillContext, x_true: np.ndarray, tau: np.ndarray,
+            est: ContactStateEstimator, leaf: int) -> None:
+    i = rec.next_index()
+    d = rec.data
+    d["time"][i] = state.time
+    d["x_task"][i] = ctx.x_task
+    d["v_task"][i] = ctx.v_task
+    d["x_true"][i] = x_true
+    d["wrench_ff"][i] = ctx.wrench_ff_task
+    d["wrench_robot"][i] = ctx.wrench_robot_task
+    d["wrench_ext"][i] = ctx.wrench_ext_task
+    d["wrench_contact_true"][i] = state.contact_wrench_true
+    d["f_res_z"][i] = ctx.residual_force_z
+    d["stiffness"][i] = ctx.command.stiffness
+    d["tau"][i] = tau
+    d["estimator_state"][i] = int(est.state)
+    d["zscore"][i] = est.z
+    d["leaf"][i] = leaf
