@@ -60,7 +60,7 @@ def test_show_tree_and_fsm() -> None:
     assert "depth: 5 (root = 1)" in lines and "parameters: 18 (18 learnable)" in lines
     assert any(ln.startswith("        Wiggle [action]  stiffness_translational=523.907") for ln in lines)
     result = runner.invoke(app, ["show", str(ROOT / "skills" / "insertion_fsm.yaml")])
-    assert result.exit_code == 0 and "  -> timed_out  when after 15 s" in result.output
+    assert result.exit_code == 0 and "  -> timed_out  when after 30 s" in result.output
 
 
 def test_show_dot() -> None:

@@ -85,14 +85,14 @@ def test_leaf_args_are_resolved_ports() -> None:
 
 def test_insertion_fsm_runs_through_its_states() -> None:
     script = Script()
-    script.duration = {"Approach": 3}
+    script.duration = {"Approach": 3, "Contact": 4}  # Contact succeeds once the contact force is reached
     fsm = compile_skill(load_skill(ROOT / "skills" / "insertion_fsm.yaml"), None, script)
     assert isinstance(fsm, Fsm)
     for _ in range(5):
         assert fsm.tick_once() == Status.RUNNING
     assert fsm.active == "contact"
-    script.truth["ContactEstablished"] = True
-    fsm.tick_once()
+    for _ in range(5):
+        fsm.tick_once()
     assert fsm.active == "wiggle"
     script.truth["Inserted"] = True
     assert fsm.tick_once() == Status.SUCCESS and fsm.active == "inserted"
@@ -100,7 +100,7 @@ def test_insertion_fsm_runs_through_its_states() -> None:
 
 def test_fsm_after_guard_times_out_in_simulated_time() -> None:
     script = Script()
-    script.duration = {"Approach": 1}
+    script.duration = {"Approach": 1, "Contact": 1}
     skill = load_skill(ROOT / "skills" / "insertion_fsm.yaml")
     skill = skill.model_copy(update={"fsm": skill.fsm.model_copy(update={"states": {
         **skill.fsm.states,
