@@ -140,3 +140,27 @@ def test_merged_document_locations_point_into_the_right_format(tmp_path: Path) -
     assert str(err.value) == (f"{child}:4:22: tree.Inserted.depth: unknown parameter '$KK' (did you mean 'K'?)")
     skill, _ = load_skill_document(child)
     assert skill.parameters["K"].value == 1.0
+
+
+def test_convert_flag_allows_includes_outside_the_skill_directory(tmp_path: Path) -> None:
+    (tmp_path / "lib.xml").write_text('<root BTCPP_format="4"><BehaviorTree ID="Lib"><AlwaysSuccess/>'
+                                      "</BehaviorTree></root>")
+    main = tmp_path / "skill" / "main.xml"
+    main.parent.mkdir()
+    main.write_text('<root BTCPP_format="4">\n  <include path="../lib.xml"/>\n'
+                    '  <BehaviorTree ID="M"><SubTree ID="Lib"/></BehaviorTree>\n</root>\n')
+    refused = subprocess.run([*CLI, "convert", str(main), "--to", "yaml"], capture_output=True, text=True,
+                             timeout=30)
+    assert refused.returncode == 1 and f"{main}:2:18: include path '../lib.xml' is outside" in refused.stdout
+    allowed = subprocess.run([*CLI, "convert", str(main), "--to", "yaml", "--allow-outside-includes"],
+                             capture_output=True, text=True, timeout=30)
+    assert allowed.returncode == 0, allowed.stdout + allowed.stderr
+    assert yaml.safe_load(allowed.stdout)["subtrees"] == {"Lib": "AlwaysSuccess"}
+
+
+def test_validate_json_reports_xml_errors_with_positions() -> None:
+    path = ROOT / "tests" / "data" / "xml" / "hostile" / "unknown_port.xml"
+    proc = subprocess.run([*CLI, "validate", "--json", str(path)], capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 1
+    (err,) = json.loads(proc.stdout)["files"][0]["errors"]
+    assert (err["line"], err["column"], err["path"]) == (5, 10, "tree.Sequence[0].Approach.speeed")
