@@ -127,6 +127,8 @@ def run(
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     viewer: Annotated[bool, typer.Option("--viewer", help="Watch in MuJoCo's viewer (needs a display).")] = False,
     video: Annotated[Path | None, typer.Option(help="Render the episode offscreen to a .gif or .mp4.")] = None,
+    t_max: Annotated[float | None, typer.Option("--t-max", min=0.001,
+                                                help="Time limit in s (default: the skill's failure.timeout).")] = None,
 ) -> None:
     """Run one episode at 1 kHz in MuJoCo; print the result, save trace.npz, result.json and episode.png."""
     from skillspec.episode.runner import run_episode
@@ -139,7 +141,7 @@ def run(
             console.print(f"running {skill.name} ({skill.kind}) on {task_path} with seed {seed} ...",
                           markup=False)
         try:
-            result = run_episode(skill, task_path, seed=seed, observer=observer)
+            result = run_episode(skill, task_path, seed=seed, observer=observer, t_max=t_max)
         finally:
             if observer is not None:
                 observer.close()

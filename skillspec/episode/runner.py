@@ -140,7 +140,8 @@ class _LeafBinder:
 
 def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed: int = 0,
                 params: Mapping[str, Any] | np.ndarray | None = None, *, record: bool = True,
-                backend: MujocoFrankaBackend | None = None, observer: Any = None) -> EpisodeResult:
+                backend: MujocoFrankaBackend | None = None, observer: Any = None,
+                t_max: float | None = None) -> EpisodeResult:
     """Run one episode of ``skill`` on ``task`` and return its outcome, cost and (optionally) trace.
 
     Args:
@@ -150,6 +151,7 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
         params: parameter values by name, or a learnable-parameter vector (``ParameterSpace`` order).
         record: keep the per-tick trace (turn off for speed in tuning).
         backend: reuse a backend (its compiled-scene cache) instead of creating one.
+        t_max: time limit, s; default the skill's ``failure.timeout``, else the task's ``time_limit``.
         observer: optional object whose ``on_tick(backend)`` is called after every step (viewer, video).
 
     Raises:
@@ -159,7 +161,8 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
     spec = load_skill(skill) if not isinstance(skill, SkillSpec) else skill
     spec = _with_parameters(spec, params)
     task_spec = load_task(task) if not isinstance(task, TaskSpec) else task
-    t_max = spec.failure.timeout if spec.failure.timeout is not None else task_spec.time_limit
+    if t_max is None:
+        t_max = spec.failure.timeout if spec.failure.timeout is not None else task_spec.time_limit
     max_force_limit = spec.failure.max_force
 
     backend = backend or MujocoFrankaBackend()

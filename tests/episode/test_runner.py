@@ -1,0 +1,140 @@
+"""End-to-end episodes in MuJoCo: success with Table I, the failure paths, determinism, the CLI."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from skillspec.backends.mujoco_franka import MujocoFrankaBackend
+from skillspec.compiler import load_skill
+from skillspec.episode.runner import run_episode
+from skillspec.episode.trace import load_trace
+from skillspec.learning.parameters import ParameterSpace
+
+ROOT = Path(__file__).resolve().parents[2]
+BT = ROOT / "skills" / "insertion_bt.yaml"
+FSM = ROOT / "skills" / "insertion_fsm.yaml"
+TASK_A = ROOT / "skills" / "tasks" / "object_a.yaml"
+
+pytestmark = pytest.mark.sim
+
+
+@pytest.fixture(scope="module")
+def bt_a():
+    return run_episode(BT, TASK_A, seed=0)
+
+
+def test_table_i_bt_inserts_object_a_with_estimator_events(bt_a):
+    r = bt_a
+    assert r.success, r.message
+    assert r.final_depth >= 0.019
+    t1, t2, t3 = r.events["T1"], r.events["T2"], r.events["T3"]
+    assert t1 is not None and t2 is not None and t3 is not None
+    assert r.t_contact < t1 <= t2 < t3 == pytest.approx(r.t_exe)
+    assert 0.0 < r.cost < 1.0  # success: t_exe / t_max
+
+
+def test_trace_columns_cover_every_tick(bt_a, tmp_path):
+    tr = bt_a.trace
+    assert len(tr) == bt_a.ticks
+    assert np.all(np.diff(tr["time"]) > 0)
+    names = tr.meta["leaf_names"]
+    used = {names[i] for i in np.unique(tr["leaf"]) if i >= 0}
+    assert {"Contact", "Wiggle", "Push"} <= used  # the BT switched to Push after alignment
+    assert set(np.unique(tr["estimator_state"])) >= {1, 2, 3}  # Stuck, Unstuck, Aligned seen
+    back = load_trace(tr.save(tmp_path / "trace.npz"))
+    assert back.meta["result"]["outcome"] == "success"
+    np.testing.assert_array_equal(back["x_task"], tr["x_task"])
+
+
+def test_same_seed_same_result_and_vector_parameters(bt_a):
+    skill = load_skill(BT)
+    space = ParameterSpace.from_skill(skill)
+    again = run_episode(skill, TASK_A, seed=0, params=space.to_vector(), record=False)
+    assert again.outcome == bt_a.outcome and again.ticks == bt_a.ticks
+    assert again.cost == bt_a.cost
+
+
+def test_timeout_ends_with_a_clear_status():
+    skill = load_skill(BT).model_copy(deep=True)
+    skill.failure.timeout = 0.5
+    r = run_episode(skill, TASK_A, seed=1)
+    assert r.outcome == "timeout" and "t_max" in r.message
+    assert r.trace is not None and len(r.trace) == r.ticks == 500
+    assert r.cost > 1.0  # failure penalty
+
+
+def test_force_limit_ends_with_a_clear_status():
+    skill = load_skill(BT).model_copy(deep=True)
+    skill.failure.max_force = 2.0  # below the 3 N contact threshold: trips on first contact
+    r = run_episode(skill, TASK_A, seed=0)
+    assert r.outcome == "force_limit" and "max_force" in r.message
+    assert r.trace is not None and r.max_force > 2.0
+
+
+class _BlowsUpAt(MujocoFrankaBackend):
+    """The real backend with a fault injected: the joint velocities explode at step ``n``."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__()
+        self.n = n
+
+    def step(self, tau):
+        if self._steps == self.n:
+            self.data.qvel[:] = 1e4
+        return super().step(tau)
+
+
+def test_diverging_simulation_ends_with_a_clear_status():
+    r = run_episode(BT, TASK_A, seed=0, backend=_BlowsUpAt(300))
+    assert r.outcome == "diverged" and "diverged" in r.message
+    assert r.trace is not None and len(r.trace) == r.ticks == 301  # ticks 0..300, the 301st step fails
+    assert r.cost > 1.0
+
+
+def test_fsm_baseline_runs_the_same_parameters():
+    skill = load_skill(FSM).model_copy(deep=True)
+    skill.failure.timeout = 3.0
+    r = run_episode(skill, TASK_A, seed=0)
+    names = r.trace.meta["leaf_names"]
+    assert r.trace.meta["skill_kind"] == "fsm" and "Push" not in names
+    assert r.parameters == run_episode(load_skill(BT).model_copy(update={"failure": skill.failure}), TASK_A,
+                                       seed=0, record=False).parameters
+
+
+def test_cli_run_writes_trace_plot_and_result(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "run", str(BT), "--task", str(TASK_A),
+                           "--set", "a_z=6.0", "--out", str(out), "--json", "--t-max", "1.5"],
+                          capture_output=True, text=True, timeout=300, env={"PATH": "/usr/bin:/bin"})
+    assert proc.returncode in (0, 3), proc.stderr
+    assert "Traceback" not in proc.stderr
+    summary = json.loads(proc.stdout)
+    assert summary["parameters"]["a_z"] == 6.0
+    for name in ("trace.npz", "episode.png", "result.json"):
+        assert (out / name).is_file()
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "plot", str(out / "trace.npz"), "-o",
+                           str(tmp_path / "again.png")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and (tmp_path / "again.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, message", [
+    (["run", "skills/insertion_bt.yaml"], "--task"),
+    (["run", "skills/runs/bt_object_a.yaml", "--set", "a_z=99"], "outside"),
+    (["run", "skills/runs/bt_object_a.yaml", "--set", "nope=1"], "nope"),
+    (["run", "skills/runs/bt_object_a.yaml", "--set", "a_z"], "name=value"),
+    (["run", "missing.yaml"], "no such file"),
+    (["plot", "missing.npz"], "no such file"),
+    (["run", "skills/runs/bt_object_a.yaml", "--viewer"], "display"),
+])
+def test_cli_bad_input_is_a_clear_error(args, message):
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", *args], capture_output=True, text=True,
+                          timeout=60, cwd=ROOT, env={"PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 1
+    assert message in proc.stdout + proc.stderr
+    assert "Traceback" not in proc.stdout + proc.stderr
