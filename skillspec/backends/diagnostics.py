@@ -221,9 +221,9 @@ def wiggle_insertion(
                 # Table I stiffness, but none along the hole axis: the push is exactly a_z (a spring
                 # to the contact height would cancel it after a_z / K = 9 mm).
                 cmd.stiffness = p["stiffness"].astype(float).copy()
-                cmd.stiffness[:3] = (
-                    np.abs(rot) @ np.abs(rot.T @ cmd.stiffness[:3]) * (np.abs(rot[:, 2]) < 0.5)
-                )
+                # K is diagonal in the base frame: zero the base axis that carries the hole axis (exact for
+                # holes whose axis is a base axis, as in all task files).
+                cmd.stiffness[:3] *= np.abs(rot[:, 2]) < 0.5
                 cmd.damping = WIGGLE_DAMPING.copy()
                 cmd.position_d = state.ee_position.copy()
                 z_contact = depth_nom
