@@ -52,7 +52,8 @@
     <Action ID="Push">
       <input_port name="stiffness_translational" type="double" default="500.0">Translational Cartesian stiffness (x, y, z). [N/m]</input_port>
       <input_port name="stiffness_rotational" type="double" default="25.0">Rotational Cartesian stiffness (rx, ry, rz). [Nm/rad]</input_port>
-      <input_port name="push_force" type="double">Axial push force; null keeps the last feed-forward wrench F_ff (paper: Push maintains the last value). [N]</input_port>
+      <input_port name="push_force" type="double">Axial push force; null keeps the axial component of the last feed-forward wrench (a_z after a Wiggle). [N]</input_port>
+      <input_port name="keep" type="std::string" default="wrench">Which part of the last feed-forward wrench F_ff Push holds: 'wrench' (all six components, the paper's literal rule), 'force' (Fx, Fy, Fz; torques zeroed) or 'axial' (Fz only).</input_port>
     </Action>
   </TreeNodesModel>
 </root>

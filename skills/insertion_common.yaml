@@ -53,9 +53,13 @@ primitives:
     frequency_torque: [$f_rx, $f_ry, $f_rz]
     phase_force: [$phi_x, $phi_y]
     phase_torque: [$phi_rx, $phi_ry, $phi_rz]
-  Push:              # keeps the last feed-forward wrench (push_force: null)
+  Push:              # keeps the last feed-forward forces (push_force: null keeps a_z)
     stiffness_translational: $K_xyz
     stiffness_rotational: $K_r
+    # The paper keeps the whole last F_ff (keep: wrench). In simulation the rigid peg then wedges under
+    # the frozen wiggle torque (up to a_rz = 3.2 Nm) and Push stalls within ~0.1 s; holding only the
+    # forces lets it slide to the bottom as in the paper's Fig. 3. Measured: docs/backend.md.
+    keep: force
 
 conditions:
   ContactEstablished: {force_threshold: 3.0}

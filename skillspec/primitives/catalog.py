@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 
 from skillspec.runtime.ports import NodeKind, NodeManifest, PortSpec
 from skillspec.spec.base import si
@@ -132,8 +132,11 @@ class WiggleArgs(LeafArgs):
 class PushArgs(LeafArgs):
     stiffness_translational: float = _k_trans(500.0)
     stiffness_rotational: float = _k_rot(25.0)
-    push_force: float | None = si("N", "Axial push force; null keeps the last feed-forward wrench F_ff "
-                                  "(paper: Push maintains the last value).", None, ge=0)
+    push_force: float | None = si("N", "Axial push force; null keeps the axial component of the last "
+                                  "feed-forward wrench (a_z after a Wiggle).", None, ge=0)
+    keep: Literal["wrench", "force", "axial"] = Field(
+        "wrench", description="Which part of the last feed-forward wrench F_ff Push holds: 'wrench' (all six "
+        "components, the paper's literal rule), 'force' (Fx, Fy, Fz; torques zeroed) or 'axial' (Fz only).")
 
 
 class ContactEstablishedArgs(LeafArgs):

@@ -86,8 +86,20 @@ class Wiggle(_HoldLateral):
         return RUNNING
 
 
+#: components of the task-frame wrench [Fx, Fy, Fz, Mx, My, Mz] that Push holds, per ``keep``
+PUSH_KEEP = {
+    "wrench": np.ones(6),
+    "force": np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]),
+    "axial": np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+}
+
+
 class Push(_HoldLateral):
-    """Keep the feed-forward wrench of the moment Push started (optionally with a new axial push)."""
+    """Keep (part of) the feed-forward wrench of the moment Push started, optionally with a new axial push.
+
+    The paper's Push keeps all of F_ff. With rigid contacts a frozen wiggle *torque* presses the peg into
+    two-point contact and wedges it (see docs/backend.md), so ``keep: force`` drops the torques.
+    """
 
     def __init__(self, args: PushArgs, ctx: SkillContext) -> None:
         super().__init__(ctx)
@@ -96,7 +108,7 @@ class Push(_HoldLateral):
 
     def on_start(self, node: object = None) -> int:
         self._start_hold()
-        self._wrench[:] = self.ctx.wrench_ff_task
+        np.multiply(self.ctx.wrench_ff_task, PUSH_KEEP[self.args.keep], out=self._wrench)
         if self.args.push_force is not None:
             self._wrench[2] = self.args.push_force
         return self.on_running(node)
