@@ -29,7 +29,8 @@
     <Action ID="Contact">
       <input_port name="speed" type="double" default="0.01">Speed along the insertion axis until contact. [m/s]</input_port>
       <input_port name="force_threshold" type="double" default="3.0">Axial contact force that counts as contact. [N]</input_port>
-      <input_port name="max_travel" type="double" default="0.03">Give up (FAILURE) after travelling this far without contact. [m]</input_port>
+      <input_port name="max_travel" type="double" default="0.03">Give up (FAILURE) when the TCP has travelled this far without contact. [m]</input_port>
+      <input_port name="entry_depth" type="double" default="0.002">Also SUCCESS when the TCP is this deep below the hole's top: the peg slid into the hole without a contact force above the threshold. [m]</input_port>
       <input_port name="stiffness_translational" type="double" default="1000.0">Translational Cartesian stiffness (x, y, z). [N/m]</input_port>
       <input_port name="stiffness_rotational" type="double" default="30.0">Rotational Cartesian stiffness (rx, ry, rz). [Nm/rad]</input_port>
     </Action>

@@ -110,7 +110,10 @@ class ApproachArgs(LeafArgs):
 class ContactArgs(LeafArgs):
     speed: float = si("m/s", "Speed along the insertion axis until contact.", 0.01, gt=0)
     force_threshold: float = si("N", "Axial contact force that counts as contact.", 3.0, gt=0)
-    max_travel: float = si("m", "Give up (FAILURE) after travelling this far without contact.", 0.03, gt=0)
+    max_travel: float = si("m", "Give up (FAILURE) when the TCP has travelled this far without contact.", 0.03,
+                           gt=0)
+    entry_depth: float = si("m", "Also SUCCESS when the TCP is this deep below the hole's top: the peg slid "
+                            "into the hole without a contact force above the threshold.", 0.002, gt=0)
     stiffness_translational: float = _k_trans()
     stiffness_rotational: float = _k_rot()
 

@@ -45,30 +45,33 @@ class Approach:
 
 class Contact:
     """Move the set-point along the insertion axis at ``speed`` until the axial contact force exceeds
-    ``force_threshold`` (SUCCESS, and the insertion phase begins) or ``max_travel`` is used up (FAILURE).
+    ``force_threshold`` or the TCP is ``entry_depth`` into the hole (SUCCESS: the insertion phase begins),
+    or the TCP has moved ``max_travel`` without either (FAILURE).
     """
 
     def __init__(self, args: ContactArgs, ctx: SkillContext) -> None:
         self.args = args
         self.ctx = ctx
         self._start = np.zeros(3)
+        self._tcp_start = 0.0
         self._t0 = 0.0
 
     def on_start(self, node: object = None) -> int:
         self._start = self.ctx.desired_position_task()
+        self._tcp_start = float(self.ctx.x_task[2])
         self._t0 = self.ctx.time
         return self.on_running(node)
 
     def on_running(self, node: object = None) -> int:
         ctx, a = self.ctx, self.args
-        if ctx.axial_contact_force > a.force_threshold:
+        depth = float(ctx.x_task[2])
+        if ctx.axial_contact_force > a.force_threshold or depth > a.entry_depth:
             ctx.begin_insertion()
             return SUCCESS
-        travel = a.speed * (ctx.time - self._t0)
-        if travel > a.max_travel:
+        if depth - self._tcp_start > a.max_travel:
             return FAILURE
         target = self._start.copy()
-        target[2] += travel
+        target[2] += a.speed * (ctx.time - self._t0)
         ctx.command_task(target, a.stiffness_translational, a.stiffness_rotational)
         return RUNNING
 

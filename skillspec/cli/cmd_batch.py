@@ -1,0 +1,102 @@
+"""``skillspec batch``: many episodes (skills x tasks x seeds) on parallel processes, resumable."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from skillspec.cli.cmd_run import UsageError, parse_overrides
+from skillspec.cli.output import console
+
+_RANGE = re.compile(r"^(\d+):(\d+)$")
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"0:20"`` -> 0..19; ``"3,5,8"`` -> [3, 5, 8]."""
+    m = _RANGE.match(text.strip())
+    if m:
+        lo, hi = int(m.group(1)), int(m.group(2))
+        if hi <= lo:
+            raise UsageError(f"--seeds {text!r}: empty range (use start:stop with stop > start)")
+        return list(range(lo, hi))
+    try:
+        seeds = [int(s) for s in text.split(",") if s.strip()]
+    except ValueError:
+        raise UsageError(f"--seeds {text!r}: expected start:stop or a comma-separated list of integers") from None
+    if not seeds or min(seeds) < 0:
+        raise UsageError(f"--seeds {text!r}: seeds are non-negative integers")
+    return seeds
+
+
+def batch(
+    skills: Annotated[list[Path], typer.Argument(help="Skill files (e.g. the BT and the FSM skill).")],
+    task: Annotated[list[Path], typer.Option(help="Task file; repeat for several tasks.")],
+    seeds: Annotated[str, typer.Option(help="Seeds: start:stop or a list 0,1,2.")] = "0:20",
+    set_: Annotated[list[str] | None, typer.Option("--set", help="Parameter override for every episode.")] = None,
+    out: Annotated[Path, typer.Option(help="Results file (JSON lines); existing results are reused.")] = Path(
+        "runs/batch.jsonl"),
+    workers: Annotated[int | None, typer.Option(min=1, help="Worker processes (default: CPU count).")] = None,
+    t_max: Annotated[float | None, typer.Option("--t-max", min=0.001, help="Time limit per episode, s.")] = None,
+) -> None:
+    """Run every skill on every task for every seed; print success rate and mean times per group.
+
+    Interrupt with Ctrl-C at any time: finished episodes are kept in --out and skipped on the next run.
+    """
+    from skillspec.compiler import load_skill
+    from skillspec.experiments.batch import EpisodeJob, run_batch, summarize
+    from skillspec.spec.task import load_task
+
+    params = parse_overrides(set_ or [])
+    for path in [*skills, *task]:
+        if not path.is_file():
+            raise UsageError(f"{path}: no such file")
+    for s in skills:  # fail on bad input before starting any worker
+        skill = load_skill(s)
+        if params:
+            try:
+                skill.with_parameter_values(params)
+            except ValueError as exc:
+                raise UsageError(f"--set: {exc}") from None
+    for t in task:
+        load_task(t)
+    jobs = [EpisodeJob(str(s), str(t), seed, params, t_max)
+            for s in skills for t in task for seed in parse_seeds(seeds)]
+
+    def progress(record: dict, done: int, total: int) -> None:
+        job = record["job"]
+        console.print(f"[{done}/{total}] {Path(job['skill']).stem} {Path(job['task']).stem} seed {job['seed']}: "
+                      f"{record['outcome']} in {record['t_exe']:.2f} s", markup=False)
+
+    try:
+        records = run_batch(jobs, out, workers=workers, on_result=progress)
+    except KeyboardInterrupt:
+        console.print(f"interrupted: finished episodes are saved in {out}; run again to continue", markup=False)
+        raise typer.Exit(130) from None
+    print_summary(summarize(records))
+    console.print(f"results: {out}", markup=False)
+
+
+def print_summary(groups: list) -> None:
+    """A table of success rate and mean times per (skill, task)."""
+    from rich.table import Table
+
+    table = Table(title="episodes per skill and task")
+    for col in ("skill", "task", "success", "mean time [s]", "mean insertion [s]", "outcomes"):
+        table.add_column(col, no_wrap=col in ("skill", "task"))
+    for g in groups:
+        table.add_row(g.skill, g.task, f"{g.successes}/{g.episodes} ({100 * g.success_rate:.0f} %)",
+                      _seconds(g.mean_time), _seconds(g.mean_insertion_time),
+                      ", ".join(f"{k} {v}" for k, v in sorted(g.outcomes.items())))
+    console.print(table)
+
+
+def _seconds(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
+
+
+def register(app: typer.Typer) -> None:
+    """Add batch to the app."""
+    app.command()(batch)

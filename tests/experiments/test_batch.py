@@ -1,0 +1,57 @@
+"""Batches of real episodes on worker processes: results appended as they finish, resumable."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from skillspec.experiments.batch import EpisodeJob, load_results, run_batch, summarize
+
+ROOT = Path(__file__).resolve().parents[2]
+BT = str(ROOT / "skills" / "insertion_bt.yaml")
+TASK_A = str(ROOT / "skills" / "tasks" / "object_a.yaml")
+
+pytestmark = pytest.mark.sim
+
+
+def test_batch_appends_and_resumes(tmp_path):
+    out = tmp_path / "r.jsonl"
+    jobs = [EpisodeJob(BT, TASK_A, seed, t_max=0.2) for seed in (0, 1)]
+    seen = []
+    records = run_batch(jobs, out, workers=2, on_result=lambda r, d, n: seen.append((d, n)))
+    assert [r["job"]["seed"] for r in records] == [0, 1]
+    assert sorted(seen) == [(1, 2), (2, 2)]
+    assert all(r["outcome"] == "timeout" for r in records)
+    # a killed run can leave a truncated last line: it is ignored, and only the new job runs
+    with out.open("a") as fh:
+        fh.write('{"key": "trunc')
+    seen.clear()
+    more = run_batch([*jobs, EpisodeJob(BT, TASK_A, 2, t_max=0.2)], out, workers=1,
+                     on_result=lambda r, d, n: seen.append(r["job"]["seed"]))
+    assert seen == [2] and len(more) == 3
+    assert len(load_results(out)) == 3
+    (group,) = summarize(more)
+    assert group.episodes == 3 and group.successes == 0 and group.outcomes == {"timeout": 3}
+
+
+def test_same_job_same_record(tmp_path):
+    job = EpisodeJob(BT, TASK_A, 0, {"a_z": 6.0}, t_max=0.3)
+    a = run_batch([job], tmp_path / "a.jsonl", workers=1)[0]
+    b = run_batch([job], tmp_path / "b.jsonl", workers=1)[0]
+    assert a["parameters"]["a_z"] == 6.0
+    assert {k: v for k, v in a.items()} == b
+
+
+def test_cli_batch_rejects_bad_input_before_running(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "batch", BT, "--task", TASK_A, "--seeds", "5:2",
+                           "--out", str(tmp_path / "x.jsonl")], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and "empty range" in proc.stderr and "Traceback" not in proc.stderr
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "batch", BT, "--task", TASK_A, "--seeds", "0:1",
+                           "--t-max", "0.1", "--out", str(tmp_path / "y.jsonl")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((tmp_path / "y.jsonl").read_text())["outcome"] == "timeout"
