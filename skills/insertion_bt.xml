@@ -35,7 +35,7 @@
       <input_port name="stiffness_rotational" type="double" default="30.0">Rotational Cartesian stiffness (rx, ry, rz). [Nm/rad]</input_port>
     </Action>
     <Condition ID="Inserted">
-      <input_port name="depth" type="double" default="0.02">Insertion depth of the peg tip below the hole's top (task-frame z). [m]</input_port>
+      <input_port name="depth" type="double">Insertion depth of the peg tip below the hole's top (task-frame z); null takes the task's success depth, so one skill transfers across tasks. [m]</input_port>
       <input_port name="tolerance" type="double" default="0.001">Accepted shortfall of the depth. [m]</input_port>
     </Condition>
     <Condition ID="Aligned"/>

@@ -65,7 +65,7 @@ conditions:
   ContactEstablished: {force_threshold: 3.0}
   Aligned: {}
   Stuck: {}
-  Inserted: {depth: 0.020, tolerance: 0.001}
+  Inserted: {tolerance: 0.0}   # depth: the task's success depth (hole depth - 1 mm by default)
 
 estimator:          # paper Sec. II-C, Algorithm 1
   epsilon: 0.002      # m

@@ -174,6 +174,7 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
                                       alpha=est_spec.alpha, window_s=est_spec.window,
                                       filter_n=est_spec.filter_length)
     ctx = SkillContext(backend.hole_frame_nominal, estimator, dt)
+    ctx.success_depth = task_spec.inserted_depth
     binder = _LeafBinder(ctx)
     clock = [0.0]
     program = compile_skill(spec, None, binder, clock=lambda: clock[0])

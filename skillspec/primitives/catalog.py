@@ -151,7 +151,8 @@ class NoArgs(LeafArgs):
 
 
 class InsertedArgs(LeafArgs):
-    depth: float = si("m", "Insertion depth of the peg tip below the hole's top (task-frame z).", 0.02, gt=0)
+    depth: float | None = si("m", "Insertion depth of the peg tip below the hole's top (task-frame z); null "
+                             "takes the task's success depth, so one skill transfers across tasks.", None, gt=0)
     tolerance: float = si("m", "Accepted shortfall of the depth.", 0.001, ge=0)
 
 

@@ -30,6 +30,6 @@ stuck = _estimator_in(ContactState.STUCK)
 
 
 def inserted(args: InsertedArgs, ctx: SkillContext) -> Condition:
-    """True once the TCP depth x_z reaches ``depth - tolerance`` (m)."""
-    goal = args.depth - args.tolerance
+    """True once the TCP depth x_z reaches ``depth - tolerance`` (m); ``depth`` defaults to the task's."""
+    goal = (ctx.success_depth if args.depth is None else args.depth) - args.tolerance
     return lambda node=None: bool(ctx.x_task[2] >= goal)

@@ -55,6 +55,8 @@ class SkillContext:
         self.wrench_robot_task = np.zeros(6)
         self.wrench_ff_task = np.zeros(6)
         self.insertion_start: float | None = None
+        self.success_depth = 0.0
+        """depth that counts as inserted for the task, m (set by the episode from the task)"""
 
     # -- per tick, called by the episode loop ------------------------------------------------------
     def observe(self, state: RobotState, wrench_robot_tcp: np.ndarray) -> None:
