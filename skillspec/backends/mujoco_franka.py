@@ -45,7 +45,7 @@ DIVERGED_JOINT_SPEED = 50.0
 """Joint speed that can only come from a numerical blow-up, rad/s (Franka's limit is 2.6 rad/s)."""
 TCP_FRAME = "tcp"
 INV_TORQUE_LIMIT = 1.0 / TORQUE_LIMIT
-_TWIST_ORDER = np.array([3, 4, 5, 0, 1, 2])
+_OBJ_SITE = mujoco.mjtObj.mjOBJ_SITE
 _EYE9 = np.eye(3).ravel()
 
 
@@ -438,16 +438,21 @@ class MujocoFrankaBackend:
             if d.ncon:
                 mujoco.mj_rnePostConstraint(m, d)
                 # cfrc_ext is (torque, force) about the subtree com: move it to the TCP, reorder.
-                sp = self._spatial
+                sp, wt = self._spatial, self._wrench_true
                 mujoco.mju_transformSpatial(sp, self._v_peg_cfrc, 1, self._v_tcp_pos, self._v_root_com, _EYE9)
-                np.take(sp, _TWIST_ORDER, out=self._wrench_true)
+                wt[:3] = sp[3:]  # two slice copies: ~4x cheaper than np.take with an index array
+                wt[3:] = sp[:3]
             elif self._wrench_true.any():
                 self._wrench_true[:] = 0.0
 
     def _state(self) -> RobotState:
+        """A snapshot of the current state: every array is a fresh copy (later steps never mutate it)."""
         vel = self._vel
         c = self._c
-        mujoco.mj_objectVelocity(c.model, c.data, mujoco.mjtObj.mjOBJ_SITE, c.tcp_site, vel, 0)
+        mujoco.mj_objectVelocity(c.model, c.data, _OBJ_SITE, c.tcp_site, vel, 0)
+        twist = np.empty(6)
+        twist[:3] = vel[3:]  # MuJoCo gives (rot, lin); RobotState wants (lin, rot)
+        twist[3:] = vel[:3]
         return RobotState(
             c.data.time,
             self._v_qpos.copy(),
@@ -456,7 +461,7 @@ class MujocoFrankaBackend:
             self._tau_prev.copy(),
             self._v_tcp_pos.copy(),
             self._v_tcp_mat.copy(),
-            vel[_TWIST_ORDER],  # MuJoCo gives (rot, lin); RobotState wants (lin, rot)
+            twist,
             self._wrench_hat.copy(),
             self._wrench_true.copy(),
         )
@@ -466,7 +471,8 @@ class MujocoFrankaBackend:
     def tcp_in_hole(self, true: bool = True) -> np.ndarray:
         """Peg-tip position (3,) in the true (or nominal) task frame, m; z is the insertion depth."""
         frame = self.hole_frame_true if true else self.hole_frame_nominal
-        p = self.data.site_xpos[self.compiled.tcp_site]
+        # the cached site view; fall back to the data lookup before the first reset binds it
+        p = self._v_tcp_pos if self._c is not None else self.data.site_xpos[self.compiled.tcp_site]
         return frame[:3, :3].T @ (p - frame[:3, 3])
 
     def insertion_depth(self) -> float:

@@ -47,8 +47,16 @@ class CartesianImpedanceController:
         self._dq: np.ndarray | None = None
         self._err = np.zeros(6)
         self._err_p, self._err_r = self._err[:3], self._err[3:]  # views, written in place
+        # Preallocated per-tick scratch (the hot path allocates only what it returns). Every rewrite
+        # below keeps the same numpy/BLAS call per operation: the episode is sensitive to the last bit.
         self._force = np.zeros(6)
-        self._tau = np.zeros(nv)
+        self._vel = np.zeros(6)
+        self._x6 = np.zeros(6)
+        self._tau0 = np.zeros(nv)
+        self._tmp7 = np.zeros(nv)
+        self._rot_err = np.zeros((3, 3))
+        self._rot = np.eye(3)  # TCP rotation / translation of the last update (SE3 properties copy)
+        self._trans = np.zeros(3)
         self._llt = eigenpy.LLT(np.eye(6))
         self.jacobian = np.zeros((6, nv))
         """Last TCP Jacobian (6, 7), base axes (LOCAL_WORLD_ALIGNED)."""
@@ -73,10 +81,13 @@ class CartesianImpedanceController:
         model, data = self.model, self.data
         self.minv = pin.computeMinverse(model, data, q)
         self.nle = pin.nonLinearEffects(model, data, q, dq)
-        self.jacobian = pin.computeFrameJacobian(model, data, q, self.frame_id, _LWA)
-        self.pose = pin.updateFramePlacement(model, data, self.frame_id)
-        self.j_minv = self.jacobian @ self.minv
-        self.lambda_inv = self.j_minv @ self.jacobian.T
+        self.jacobian = jac = pin.computeFrameJacobian(model, data, q, self.frame_id, _LWA)
+        self.pose = pose = pin.updateFramePlacement(model, data, self.frame_id)
+        self._rot, self._trans = pose.rotation, pose.translation  # each property access copies
+        self.j_minv = jac @ self.minv
+        self.lambda_inv = self.j_minv @ jac.T
+        # One Cholesky of J M^-1 J^T per state, shared by torque() and robot_wrench().
+        self._llt.compute(self.lambda_inv)
         self._q, self._dq = q, dq  # references: RobotState arrays are per-tick snapshots
 
     @property
@@ -91,8 +102,7 @@ class CartesianImpedanceController:
             self.update_terms(q, dq)
 
     def _solve_lambda_inv(self, x: np.ndarray) -> np.ndarray:
-        """Lambda @ x, i.e. solve (J M^-1 J^T) y = x by Cholesky (6x6, in C++)."""
-        self._llt.compute(self.lambda_inv)
+        """Lambda @ x, i.e. solve (J M^-1 J^T) y = x with the Cholesky factor of the last update (C++)."""
         return self._llt.solve(x)
 
     # --- control law ------------------------------------------------------------------------------
@@ -104,27 +114,33 @@ class CartesianImpedanceController:
         Written for speed (about 25 small numpy ops): it runs every millisecond.
         """
         q, dq = state.q, state.dq  # type: ignore[attr-defined]
-        self._ensure_terms(q, dq)
-        j, pose = self.jacobian, self.pose
+        if q is not self._q or dq is not self._dq:  # _ensure_terms, inlined (hot path)
+            self.update_terms(q, dq)
+        j, rot = self.jacobian, self._rot
         err = self._err
-        np.subtract(cmd.position_d, pose.translation, out=self._err_p)
-        self._err_r[:] = pin.log3(cmd.rotation_d @ pose.rotation.T)
+        np.subtract(cmd.position_d, self._trans, out=self._err_p)
+        self._err_r[:] = pin.log3(np.dot(cmd.rotation_d, rot.T, out=self._rot_err))
         k = cmd.stiffness
         # Critical damping per axis with the apparent mass 1 / (J M^-1 J^T)_ii.
         d = 2.0 * np.sqrt(k / self.lambda_inv.diagonal()) if cmd.damping is None else cmd.damping
-        force = k * err
-        force += d * (cmd.velocity_d - j @ dq)
+        force = np.multiply(k, err, out=self._force)
+        vel = np.dot(j, dq, out=self._vel)
+        np.subtract(cmd.velocity_d, vel, out=vel)
+        vel *= d
+        force += vel
         force += cmd.wrench_ff
         kn = cmd.nullspace_stiffness
-        tau0 = (-2.0 * math.sqrt(kn)) * dq
+        tau0 = np.multiply(dq, -2.0 * math.sqrt(kn), out=self._tau0)
         if cmd.q_nullspace is not None:
-            tau0 += kn * (cmd.q_nullspace - q)
+            pull = np.subtract(cmd.q_nullspace, q, out=self._tmp7)
+            pull *= kn
+            tau0 += pull
         # Nullspace: N^T tau0 = tau0 - J^T Lambda J M^-1 tau0; Eq. 2's Lambda xdd_d shares the same solve.
-        x = self.j_minv @ tau0
+        x = np.dot(self.j_minv, tau0, out=self._x6)
         if cmd.accel_d is not None:
             x -= cmd.accel_d
-        force -= self._solve_lambda_inv(x)
-        tau = j.T @ force
+        force -= self._llt.solve(x)
+        tau = j.T @ force  # the one allocation: the caller keeps the returned torque
         tau += tau0
         tau += self.nle
         return tau
@@ -151,11 +167,15 @@ class CartesianImpedanceController:
         Computed in base axes at the TCP and rotated into the TCP frame, i.e. what J_body gives.
         """
         q, dq = state.q, state.dq  # type: ignore[attr-defined]
-        self._ensure_terms(q, dq)
-        tau = state.tau_J - self.nle  # type: ignore[attr-defined]
-        w = self._solve_lambda_inv(self.j_minv @ tau)
-        rot_t = self.pose.rotation.T
-        return np.concatenate((rot_t @ w[:3], rot_t @ w[3:]))
+        if q is not self._q or dq is not self._dq:
+            self.update_terms(q, dq)
+        tau = np.subtract(state.tau_J, self.nle, out=self._tmp7)  # type: ignore[attr-defined]
+        w = self._llt.solve(np.dot(self.j_minv, tau, out=self._x6))
+        rot_t = self._rot.T
+        out = np.empty(6)
+        np.dot(rot_t, w[:3], out=out[:3])
+        np.dot(rot_t, w[3:], out=out[3:])
+        return out
 
     def residual_wrench(self, state: object) -> np.ndarray:
         """F_res = F_r - F_ext (6,), N and Nm, TCP (body) frame; z is the insertion direction (Eq. 9).
@@ -165,7 +185,7 @@ class CartesianImpedanceController:
         frame; F_res is then the unbalanced wrench that accelerates the peg (zero in static contact).
         """
         f_r = self.robot_wrench(state)
-        rot = self.pose.rotation
+        rot = self._rot
         w = state.wrench_ext_hat  # type: ignore[attr-defined]
         f_ext = -np.concatenate([rot.T @ w[:3], rot.T @ w[3:]])
         return f_r - f_ext

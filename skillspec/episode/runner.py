@@ -8,6 +8,7 @@ and failure conditions -> controller (Eq. 2) -> backend step. Everything is buil
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -104,13 +105,25 @@ def _with_parameters(skill: SkillSpec, params: Mapping[str, Any] | np.ndarray | 
     return ParameterSpace.from_skill(skill).with_vector(np.asarray(params, dtype=float))
 
 
+Instrument = Callable[[str, Callable[..., Any]], Callable[..., Any]]
+"""``instrument(section, fn) -> fn'``: may wrap a per-tick callable, e.g. to time it (benchmarks)."""
+
+#: sections :func:`run_episode` offers to an ``instrument`` hook; "tree" includes the "primitives" it ticks
+SECTIONS = ("context", "controller", "estimator", "tree", "primitives", "metrics", "trace", "backend")
+
+
+def _not_instrumented(section: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+    return fn
+
+
 class _LeafBinder:
     """Builds each leaf's behaviour against the episode's context and numbers the action leaves."""
 
-    def __init__(self, ctx: SkillContext) -> None:
+    def __init__(self, ctx: SkillContext, instrument: Instrument = _not_instrumented) -> None:
         self.ctx = ctx
         self.names: list[str] = []
         self.active = -1
+        self._instrument = instrument
 
     def __call__(self, leaf: LeafInstance) -> Any:
         builder = CATALOG[leaf.type_id].builder
@@ -118,10 +131,11 @@ class _LeafBinder:
             raise TypeError(f"leaf type '{leaf.type_id}' has no behaviour (no builder registered)")
         behaviour = builder(leaf.args, self.ctx)
         if leaf.kind == "condition":
-            return behaviour
+            return self._instrument("primitives", behaviour)
         index = len(self.names)
         self.names.append(leaf.name)
-        return self._tracked(behaviour, index)
+        start, running, halted = self._tracked(behaviour, index)
+        return self._instrument("primitives", start), self._instrument("primitives", running), halted
 
     def _tracked(self, behaviour: Any, index: int) -> tuple[Callable, Callable, Callable]:
         # the trace shows which primitive commanded the robot: the last action started or running
@@ -141,7 +155,7 @@ class _LeafBinder:
 def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed: int = 0,
                 params: Mapping[str, Any] | np.ndarray | None = None, *, record: bool = True,
                 backend: MujocoFrankaBackend | None = None, observer: Any = None,
-                t_max: float | None = None) -> EpisodeResult:
+                t_max: float | None = None, instrument: Instrument | None = None) -> EpisodeResult:
     """Run one episode of ``skill`` on ``task`` and return its outcome, cost and (optionally) trace.
 
     Args:
@@ -153,6 +167,9 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
         backend: reuse a backend (its compiled-scene cache) instead of creating one.
         t_max: time limit, s; default the skill's ``failure.timeout``, else the task's ``time_limit``.
         observer: optional object whose ``on_tick(backend)`` is called after every step (viewer, video).
+        instrument: optional hook ``(section, fn) -> fn`` applied once, before the loop, to each per-tick
+            callable (sections: :data:`SECTIONS`); benchmarks/episode_loop.py uses it to time them.
+            Without it the loop calls the plain bound methods (no per-tick cost).
 
     Raises:
         SpecErrors: the skill or task file is invalid (before any simulation).
@@ -175,7 +192,8 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
                                       filter_n=est_spec.filter_length)
     ctx = SkillContext(backend.hole_frame_nominal, estimator, dt)
     ctx.success_depth = task_spec.inserted_depth
-    binder = _LeafBinder(ctx)
+    timed = instrument or _not_instrumented
+    binder = _LeafBinder(ctx, timed)
     clock = [0.0]
     program = compile_skill(spec, None, binder, clock=lambda: clock[0])
     checker = check(spec)
@@ -188,35 +206,58 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
     outcome, message, ticks = "timeout", f"time limit t_max = {t_max:g} s reached", 0
     n_max = int(round(t_max / dt))
     x_true = backend.tcp_in_hole(True)
+    # Per-tick callables bound once (attribute lookups cost ~30 ns each, the loop runs 1000 times per
+    # simulated second); the instrument hook, if any, wraps them here and nowhere else.
+    observe = timed("context", ctx.observe)
+    robot_wrench = timed("controller", controller.robot_wrench)
+    torque = timed("controller", controller.torque)
+    update_estimator = timed("estimator", estimator.update)
+    tick_once = timed("tree", program.tick_once)
+    step = timed("backend", backend.step)
+    tcp_in_hole = timed("metrics", backend.tcp_in_hole)
+    record_tick = timed("trace", _trace_writer(recorder, n_max)) if recorder is not None else None
+    if success_check is not None:
+        success_check = timed("primitives", success_check)
+    failure_named = [(n, timed("primitives", c)) for n, c in zip(spec.failure.conditions, failure_checks, strict=True)]
+    sqrt = math.sqrt  # |v| as sqrt(v . v): what np.linalg.norm computes for 1-D arrays, bit for bit
     try:
         for ticks in range(1, n_max + 1):  # noqa: B007 (ticks is read after the loop)
             clock[0] = state.time
-            ctx.observe(state, controller.robot_wrench(state))
+            observe(state, robot_wrench(state))
             if ctx.insertion_start is not None:
-                estimator.update(ctx.depth, float(ctx.v_task[2]), ctx.residual_force_z)
-            status = program.tick_once()
-            tau = controller.torque(state, ctx.command)
-            x_true = backend.tcp_in_hole(True)
-            distance_sum += float(np.linalg.norm(x_true - goal))
+                update_estimator(ctx.depth, float(ctx.v_task[2]), ctx.residual_force_z)
+            status = tick_once()
+            tau = torque(state, ctx.command)
+            x_true = tcp_in_hole(True)
+            dx = x_true - goal
+            distance_sum += sqrt(dx.dot(dx))
             force = ctx.contact_force_norm
-            max_force = max(max_force, force)
-            max_force_true = max(max_force_true, float(np.linalg.norm(state.contact_wrench_true[:3])))
-            if recorder is not None:
-                _record(recorder, state, ctx, x_true, tau, estimator, binder.active)
+            if force > max_force:
+                max_force = force
+            f_true = state.contact_wrench_true[:3]
+            f_true = sqrt(f_true.dot(f_true))
+            if f_true > max_force_true:
+                max_force_true = f_true
+            if record_tick is not None:
+                record_tick(state, ctx, x_true, tau, estimator, binder.active)
             if success_check is not None and success_check(None) or status == SUCCESS:
                 outcome, message = "success", "inserted"
                 break
             if status == FAILURE:
                 outcome, message = "failure", f"the {spec.kind} returned FAILURE"
                 break
-            failed = next((n for n, c in zip(spec.failure.conditions, failure_checks, strict=True) if c(None)), None)
+            failed = None
+            for name, failure_check in failure_named:
+                if failure_check(None):
+                    failed = name
+                    break
             if failed is not None:
                 outcome, message = "failure", f"failure condition '{failed}' holds"
                 break
             if max_force_limit is not None and force > max_force_limit:
                 outcome, message = "force_limit", f"contact force {force:.1f} N exceeds max_force {max_force_limit:g} N"
                 break
-            state = backend.step(tau)
+            state = step(tau)
             if observer is not None:
                 observer.on_tick(backend)
     except SimulationDiverged as exc:
@@ -267,21 +308,37 @@ def _bind_condition(name: str | None, checker: SkillChecker, ctx: SkillContext) 
     return builder(leaf.args, ctx)
 
 
-def _record(rec: TraceRecorder, state: Any, ctx: SkillContext, x_true: np.ndarray, tau: np.ndarray,
-            est: ContactStateEstimator, leaf: int) -> None:
-    i = rec.next_index()
-    d = rec.data
-    d["time"][i] = state.time
-    d["x_task"][i] = ctx.x_task
-    d["v_task"][i] = ctx.v_task
-    d["x_true"][i] = x_true
-    d["wrench_ff"][i] = ctx.wrench_ff_task
-    d["wrench_robot"][i] = ctx.wrench_robot_task
-    d["wrench_ext"][i] = ctx.wrench_ext_task
-    d["wrench_contact_true"][i] = state.contact_wrench_true
-    d["f_res_z"][i] = ctx.residual_force_z
-    d["stiffness"][i] = ctx.command.stiffness
-    d["tau"][i] = tau
-    d["estimator_state"][i] = int(est.state)
-    d["zscore"][i] = est.z
-    d["leaf"][i] = leaf
+def _trace_writer(rec: TraceRecorder, n_max: int) -> Callable[..., None]:
+    """The per-tick trace row writer, with the column arrays bound once.
+
+    The recorder is preallocated for the whole episode (``n_max`` ticks), so it never grows and the bound
+    arrays stay valid; a dict lookup per column per tick is saved.
+    """
+    cols = rec.data
+    if any(len(a) < n_max for a in cols.values()):
+        raise ValueError(f"trace recorder holds fewer than the episode's {n_max} ticks")
+    c_time, c_x_task, c_v_task, c_x_true = cols["time"], cols["x_task"], cols["v_task"], cols["x_true"]
+    c_ff, c_robot, c_ext, c_true = cols["wrench_ff"], cols["wrench_robot"], cols["wrench_ext"], cols["wrench_contact_true"]
+    c_fres, c_k, c_tau = cols["f_res_z"], cols["stiffness"], cols["tau"]
+    c_state, c_z, c_leaf = cols["estimator_state"], cols["zscore"], cols["leaf"]
+
+    def write(state: Any, ctx: SkillContext, x_true: np.ndarray, tau: np.ndarray,
+              est: ContactStateEstimator, leaf: int) -> None:
+        i = rec.length
+        rec.length = i + 1
+        c_time[i] = state.time
+        c_x_task[i] = ctx.x_task
+        c_v_task[i] = ctx.v_task
+        c_x_true[i] = x_true
+        c_ff[i] = ctx.wrench_ff_task
+        c_robot[i] = ctx.wrench_robot_task
+        c_ext[i] = ctx.wrench_ext_task
+        c_true[i] = state.contact_wrench_true
+        c_fres[i] = ctx.residual_force_z
+        c_k[i] = ctx.command.stiffness
+        c_tau[i] = tau
+        c_state[i] = int(est.state)
+        c_z[i] = est.z
+        c_leaf[i] = leaf
+
+    return write

@@ -7,6 +7,8 @@ leaf reads the same consistent task-frame quantities and none recomputes them.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from skillspec.backends.base import RobotState
@@ -55,6 +57,11 @@ class SkillContext:
         self.wrench_robot_task = np.zeros(6)
         self.wrench_ff_task = np.zeros(6)
         self.insertion_start: float | None = None
+        # per-tick scratch: observe() and command_task() write in place (1 kHz, no allocations)
+        self._tcp_to_task = np.zeros((3, 3))
+        self._dp = np.zeros(3)
+        self._dw = np.zeros(6)
+        self._p3 = np.zeros(3)
         self.success_depth = 0.0
         """depth that counts as inserted for the task, m (set by the episode from the task)"""
 
@@ -66,18 +73,24 @@ class SkillContext:
             state: the backend's measured state.
             wrench_robot_tcp: F_r, tau_r of Eq. 8 in the TCP (body) frame (6,), N, Nm.
         """
+        # In place, but the same numpy/BLAS call per product as the plain expressions (bit-identical
+        # results; the contact episodes are sensitive to the last bit). x_task, v_task and the wrenches
+        # keep their identity across ticks: readers that need an old value copy it.
         rt = self._rot_t
-        tcp_to_task = rt @ state.ee_rotation
+        tcp_to_task = np.dot(rt, state.ee_rotation, out=self._tcp_to_task)
         self.state = state
         self.time = state.time
-        self.x_task = rt @ (state.ee_position - self.task_origin)
-        self.v_task = rt @ state.ee_twist[:3]
+        np.dot(rt, np.subtract(state.ee_position, self.task_origin, out=self._dp), out=self.x_task)
+        np.dot(rt, state.ee_twist[:3], out=self.v_task)
         w = state.wrench_ext_hat
-        self.wrench_ext_task[:3] = rt @ w[:3]
-        self.wrench_ext_task[3:] = rt @ w[3:]
-        self.wrench_ext_task_filtered += self._force_alpha * (self.wrench_ext_task - self.wrench_ext_task_filtered)
-        self.wrench_robot_task[:3] = tcp_to_task @ wrench_robot_tcp[:3]
-        self.wrench_robot_task[3:] = tcp_to_task @ wrench_robot_tcp[3:]
+        we, wf, wr = self.wrench_ext_task, self.wrench_ext_task_filtered, self.wrench_robot_task
+        np.dot(rt, w[:3], out=we[:3])
+        np.dot(rt, w[3:], out=we[3:])
+        dw = np.subtract(we, wf, out=self._dw)
+        dw *= self._force_alpha
+        wf += dw
+        np.dot(tcp_to_task, wrench_robot_tcp[:3], out=wr[:3])
+        np.dot(tcp_to_task, wrench_robot_tcp[3:], out=wr[3:])
 
     @property
     def depth(self) -> float:
@@ -96,7 +109,8 @@ class SkillContext:
     @property
     def contact_force_norm(self) -> float:
         """Norm of the low-pass filtered external force, N (what the force limit watches)."""
-        return float(np.linalg.norm(self.wrench_ext_task_filtered[:3]))
+        f = self.wrench_ext_task_filtered[:3]
+        return math.sqrt(f.dot(f))  # = np.linalg.norm for a 1-D array, bit for bit, 3x cheaper
 
     @property
     def residual_force_z(self) -> float:
@@ -119,7 +133,8 @@ class SkillContext:
             wrench_ff_task: feed-forward wrench in the task frame (6,), N, Nm; None means zero.
         """
         cmd = self.command
-        cmd.position_d[:] = self.task_origin + self.task_rotation @ position_task
+        rot = self.task_rotation
+        np.add(self.task_origin, np.dot(rot, position_task, out=self._p3), out=cmd.position_d)
         cmd.rotation_d[:] = self.tool_rotation_d
         cmd.stiffness[:3] = stiffness_translational
         cmd.stiffness[3:] = stiffness_rotational
@@ -128,8 +143,9 @@ class SkillContext:
             cmd.wrench_ff[:] = 0.0
         else:
             self.wrench_ff_task[:] = wrench_ff_task
-            cmd.wrench_ff[:3] = self.task_rotation @ wrench_ff_task[:3]
-            cmd.wrench_ff[3:] = self.task_rotation @ wrench_ff_task[3:]
+            ff = cmd.wrench_ff
+            np.dot(rot, wrench_ff_task[:3], out=ff[:3])
+            np.dot(rot, wrench_ff_task[3:], out=ff[3:])
 
     def desired_position_task(self) -> np.ndarray:
         """The current set-point x_d in the task frame (3,), m."""

@@ -34,7 +34,12 @@ def lissajous_wrench(t: float, amplitude: np.ndarray, frequency: np.ndarray, pha
         (6,) wrench [Fx, Fy, Fz, Mx, My, Mz], N and Nm.
     """
     w = np.empty(6) if out is None else out
-    s = amplitude * np.sin(TWO_PI * frequency * t + phase)
+    # amplitude * sin(TWO_PI * frequency * t + phase), evaluated in place (same operations, one array)
+    s = frequency * TWO_PI
+    s *= t
+    s += phase
+    np.sin(s, out=s)
+    s *= amplitude
     w[0], w[1] = s[0], s[1]
     w[2] = push_force
     w[3:] = s[2:]
