@@ -1,8 +1,8 @@
 """The optimised 1 kHz loop computes exactly what the plain expressions compute.
 
-The insertion episodes are sensitive to the last bit (a 2e-16 relative change of the torques changes
-when the peg passes the success depth), so the hot path's in-place rewrites must be bit-identical to the
-readable formulas, and neither tracing nor the benchmark's instrument hook may change an episode.
+The contact episodes amplify last-bit differences (a 2e-16 relative change of the torques moves the
+traces by more than 1e-9 relative within a few seconds), so the hot path's in-place rewrites must be
+bit-identical to the readable formulas, and neither tracing nor the instrument hook may change an episode.
 """
 
 from __future__ import annotations
