@@ -29,6 +29,7 @@ schemas: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bt_tick.py
 	$(BIN)/python benchmarks/sim_loop.py
+	$(BIN)/python benchmarks/episode_loop.py
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache

@@ -46,7 +46,7 @@ TRACE_COLUMNS = [
     Column("wrench_contact_true", 6, "N, Nm", description="ground-truth contact wrench on the peg, base frame"),
     Column("f_res_z", 1, "N", description="residual force along the insertion axis (Eq. 9)"),
     Column("stiffness", 6, "N/m, Nm/rad", description="commanded stiffness diagonal K(t)"),
-    Column("tau", 7, "Nm", description="commanded joint torques after limits"),
+    Column("tau", 7, "Nm", description="controller torque command, before the backend's torque and rate limits"),
     Column("estimator_state", 1, "", "i1", "ContactState code (see meta.estimator_state_names)"),
     Column("zscore", 1, "", description="moving z-score of filtered x_z"),
     Column("leaf", 1, "", "i2", "index of the active leaf in meta.leaf_names (-1: none)"),
