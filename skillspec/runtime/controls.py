@@ -8,11 +8,11 @@ its own status to RUNNING before ticking children. Status ints: 0 IDLE, 1 RUNNIN
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import ClassVar
 
 from .blackboard import Blackboard
-from .node import ControlNode, LogicError, TreeNode
+from .node import ControlNode, LogicError, TreeNode, own_code
 from .ports import NodeKind, NodeManifest, input_port, ports_dict
 
 
@@ -20,11 +20,10 @@ def _idle_error(node: TreeNode) -> LogicError:
     return LogicError(f"[{node.name}]: a child should not return IDLE")
 
 
-class Sequence(ControlNode):
-    """Tick children in order; resume at the RUNNING child; FAILURE resets to the first."""
+class _IndexedControl(ControlNode):
+    """State shared by Sequence, Fallback and SequenceWithMemory: current child, SKIPPED count."""
 
     __slots__ = ("_idx", "_skipped")
-    type_id: ClassVar[str] = "Sequence"
 
     def __init__(self, name: str = "", children: list[TreeNode] | tuple[TreeNode, ...] = (),
                  ports: Mapping[str, object] | None = None, blackboard: Blackboard | None = None,
@@ -33,7 +32,16 @@ class Sequence(ControlNode):
         self._skipped = 0
         super().__init__(name, children, ports, blackboard, manifest)
 
-    def execute_tick(self) -> int:
+
+def _ordered_tick(stop: int, go: int) -> Callable[[_IndexedControl], int]:
+    """``execute_tick`` of Sequence (``stop`` FAILURE, ``go`` SUCCESS) and of its mirror Fallback.
+
+    Tick children in order, resuming at the RUNNING child: ``go`` moves on to the next child
+    (and is the result once every child has returned it); ``stop`` resets all children and
+    ends the node with it. Each call makes a separate function (see :func:`~.node.own_code`).
+    """
+
+    def execute_tick(self: _IndexedControl) -> int:
         if self.status == 0:  # BT.CPP: !isStatusActive(status()) (SKIPPED is never stored)
             self._skipped = 0
         self.status = 1
@@ -45,13 +53,13 @@ class Sequence(ControlNode):
             if s == 1:
                 self._idx = idx
                 return 1
-            if s == 2:
+            if s == go:
                 idx += 1
-            elif s == 3:
+            elif s == stop:
                 self.reset_children()
                 self._idx = 0
-                self.status = 3
-                return 3
+                self.status = stop
+                return stop
             elif s == 4:
                 idx += 1
                 self._skipped += 1
@@ -63,8 +71,16 @@ class Sequence(ControlNode):
         self._skipped = 0
         if all_skipped:
             return 4
-        self.status = 2
-        return 2
+        self.status = go
+        return go
+
+    return own_code(execute_tick)
+
+
+class _OrderedControl(_IndexedControl):
+    """Base of Sequence and Fallback: ``halt`` also rewinds to the first child."""
+
+    __slots__ = ()
 
     def halt(self) -> None:
         self._idx = 0
@@ -72,74 +88,31 @@ class Sequence(ControlNode):
         ControlNode.halt(self)
 
 
-class Fallback(ControlNode):
+class Sequence(_OrderedControl):
+    """Tick children in order; resume at the RUNNING child; FAILURE resets to the first."""
+
+    __slots__ = ()
+    type_id: ClassVar[str] = "Sequence"
+    execute_tick = _ordered_tick(stop=3, go=2)
+
+
+class Fallback(_OrderedControl):
     """Mirror of :class:`Sequence`: first SUCCESS wins, resume at the RUNNING child."""
 
-    __slots__ = ("_idx", "_skipped")
+    __slots__ = ()
     type_id: ClassVar[str] = "Fallback"
-
-    def __init__(self, name: str = "", children: list[TreeNode] | tuple[TreeNode, ...] = (),
-                 ports: Mapping[str, object] | None = None, blackboard: Blackboard | None = None,
-                 manifest: NodeManifest | None = None) -> None:
-        self._idx = 0
-        self._skipped = 0
-        super().__init__(name, children, ports, blackboard, manifest)
-
-    def execute_tick(self) -> int:
-        if self.status == 0:
-            self._skipped = 0
-        self.status = 1
-        ct = self._ct
-        n = len(ct)
-        idx = self._idx
-        while idx < n:
-            s = ct[idx]()
-            if s == 1:
-                self._idx = idx
-                return 1
-            if s == 3:
-                idx += 1
-            elif s == 2:
-                self.reset_children()
-                self._idx = 0
-                self.status = 2
-                return 2
-            elif s == 4:
-                idx += 1
-                self._skipped += 1
-            else:
-                raise _idle_error(self)
-        all_skipped = self._skipped == n
-        self.reset_children()
-        self._idx = 0
-        self._skipped = 0
-        if all_skipped:
-            return 4
-        self.status = 3
-        return 3
-
-    def halt(self) -> None:
-        self._idx = 0
-        self._skipped = 0
-        ControlNode.halt(self)
+    execute_tick = _ordered_tick(stop=2, go=3)
 
 
-class SequenceWithMemory(ControlNode):
+class SequenceWithMemory(_IndexedControl):
     """Sequence that does not restart from the first child after a FAILURE.
 
     As in BT.CPP (inside a tree), after a child that started this tick succeeds the node
     yields RUNNING before ticking the next child.
     """
 
-    __slots__ = ("_idx", "_skipped")
+    __slots__ = ()
     type_id: ClassVar[str] = "SequenceWithMemory"
-
-    def __init__(self, name: str = "", children: list[TreeNode] | tuple[TreeNode, ...] = (),
-                 ports: Mapping[str, object] | None = None, blackboard: Blackboard | None = None,
-                 manifest: NodeManifest | None = None) -> None:
-        self._idx = 0
-        self._skipped = 0
-        super().__init__(name, children, ports, blackboard, manifest)
 
     def execute_tick(self) -> int:
         if self.status == 0:
@@ -181,120 +154,98 @@ class SequenceWithMemory(ControlNode):
     # BT.CPP's halt() deliberately keeps current_child_idx_
 
 
-class ReactiveSequence(ControlNode):
+class _ReactiveControl(ControlNode):
+    """Base of ReactiveSequence and ReactiveFallback (see :func:`_reactive_tick`).
+
+    ``throw_if_multiple_running`` (each subclass has its own, off by default as BT.CPP's
+    ``EnableException``) raises if two different children return RUNNING.
+    """
+
+    __slots__ = ("_running",)
+    throw_if_multiple_running: ClassVar[bool]
+
+    def __init__(self, name: str = "", children: list[TreeNode] | tuple[TreeNode, ...] = (),
+                 ports: Mapping[str, object] | None = None, blackboard: Blackboard | None = None,
+                 manifest: NodeManifest | None = None) -> None:
+        self._running = -1
+        super().__init__(name, children, ports, blackboard, manifest)
+
+    def halt(self) -> None:
+        self._running = -1
+        ControlNode.halt(self)
+
+
+def _reactive_tick(stop: int, go: int, label: str) -> Callable[[_ReactiveControl], int]:
+    """``execute_tick`` of ReactiveSequence (``stop`` FAILURE, ``go`` SUCCESS) and ReactiveFallback.
+
+    Re-tick from the first child every tick; a RUNNING child halts all its siblings. ``go``
+    moves on to the next child (and is the result once every child has returned it); ``stop``
+    resets all children and ends the node with it. ``label`` names the node in BT.CPP's
+    multiple-RUNNING error. Each call makes a separate function (see :func:`~.node.own_code`).
+    """
+    multiple_running = f"[{label}]: only a single child can return RUNNING"
+
+    def execute_tick(self: _ReactiveControl) -> int:
+        if self.status == 0:
+            self._running = -1
+        self.status = 1
+        all_skipped = True
+        children = self.children
+        i = 0
+        for tick in self._ct:
+            s = tick()
+            if s == 1:
+                me = children[i]
+                for c in children:
+                    if c is not me and c.status:
+                        if c.status == 1:
+                            c.halt()
+                        c.status = 0
+                if self._running == -1:
+                    self._running = i
+                elif self.throw_if_multiple_running and self._running != i:
+                    raise LogicError(multiple_running)
+                return 1
+            if s == stop:
+                self.reset_children()
+                self.status = stop
+                return stop
+            if s == 4:
+                self.halt_child(i)
+            elif s != go:
+                raise _idle_error(self)
+            else:
+                all_skipped = False
+            i += 1
+        self.reset_children()
+        if all_skipped:
+            return 4
+        self.status = go
+        return go
+
+    return own_code(execute_tick)
+
+
+class ReactiveSequence(_ReactiveControl):
     """Re-tick from the first child every tick; a RUNNING child halts all its siblings.
 
     BT.CPP can throw if two different children return RUNNING (``EnableException``, off by
     default); set ``ReactiveSequence.throw_if_multiple_running = True`` for the same check.
     """
 
-    __slots__ = ("_running",)
+    __slots__ = ()
     type_id: ClassVar[str] = "ReactiveSequence"
     throw_if_multiple_running: ClassVar[bool] = False
-
-    def __init__(self, name: str = "", children: list[TreeNode] | tuple[TreeNode, ...] = (),
-                 ports: Mapping[str, object] | None = None, blackboard: Blackboard | None = None,
-                 manifest: NodeManifest | None = None) -> None:
-        self._running = -1
-        super().__init__(name, children, ports, blackboard, manifest)
-
-    def execute_tick(self) -> int:
-        if self.status == 0:
-            self._running = -1
-        self.status = 1
-        all_skipped = True
-        children = self.children
-        i = 0
-        for tick in self._ct:
-            s = tick()
-            if s == 1:
-                me = children[i]
-                for c in children:
-                    if c is not me and c.status:
-                        if c.status == 1:
-                            c.halt()
-                        c.status = 0
-                if self._running == -1:
-                    self._running = i
-                elif self.throw_if_multiple_running and self._running != i:
-                    raise LogicError("[ReactiveSequence]: only a single child can return RUNNING")
-                return 1
-            if s == 3:
-                self.reset_children()
-                self.status = 3
-                return 3
-            if s == 4:
-                self.halt_child(i)
-            elif s != 2:
-                raise _idle_error(self)
-            else:
-                all_skipped = False
-            i += 1
-        self.reset_children()
-        if all_skipped:
-            return 4
-        self.status = 2
-        return 2
-
-    def halt(self) -> None:
-        self._running = -1
-        ControlNode.halt(self)
+    execute_tick = _reactive_tick(stop=3, go=2, label="ReactiveSequence")
 
 
-class ReactiveFallback(ControlNode):
+class ReactiveFallback(_ReactiveControl):
     """Mirror of :class:`ReactiveSequence`: re-tick from the first child every tick."""
 
-    __slots__ = ("_running",)
+    __slots__ = ()
     type_id: ClassVar[str] = "ReactiveFallback"
     throw_if_multiple_running: ClassVar[bool] = False
-
-    def __init__(self, name: str = "", children: list[TreeNode] | tuple[TreeNode, ...] = (),
-                 ports: Mapping[str, object] | None = None, blackboard: Blackboard | None = None,
-                 manifest: NodeManifest | None = None) -> None:
-        self._running = -1
-        super().__init__(name, children, ports, blackboard, manifest)
-
-    def execute_tick(self) -> int:
-        if self.status == 0:
-            self._running = -1
-        self.status = 1
-        all_skipped = True
-        children = self.children
-        i = 0
-        for tick in self._ct:
-            s = tick()
-            if s == 1:
-                me = children[i]
-                for c in children:
-                    if c is not me and c.status:
-                        if c.status == 1:
-                            c.halt()
-                        c.status = 0
-                if self._running == -1:
-                    self._running = i
-                elif self.throw_if_multiple_running and self._running != i:
-                    raise LogicError("[ReactiveFallback]: only a single child can return RUNNING")
-                return 1
-            if s == 2:
-                self.reset_children()
-                self.status = 2
-                return 2
-            if s == 4:
-                self.halt_child(i)
-            elif s != 3:
-                raise _idle_error(self)
-            else:
-                all_skipped = False
-            i += 1
-        self.reset_children()
-        if all_skipped:
-            return 4
-        self.status = 3
-        return 3
-
-    def halt(self) -> None:
-        self._running = -1
-        ControlNode.halt(self)
+    execute_tick = _reactive_tick(stop=2, go=3, label="ReactiveFallback")
 
 
 class Parallel(ControlNode):

@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 from typing import ClassVar
 
 from .blackboard import Blackboard
-from .node import DecoratorNode, LogicError, TreeNode
+from .node import DecoratorNode, LogicError, TreeNode, own_code
 from .ports import NodeKind, NodeManifest, input_port, ports_dict
 
 Clock = Callable[[], float]
@@ -45,20 +45,27 @@ class Inverter(DecoratorNode):
         raise LogicError(f"[{self.name}]: a child should not return IDLE")
 
 
+def _force_tick(result: int) -> Callable[[DecoratorNode], int]:
+    """``execute_tick`` of ForceSuccess (``result`` SUCCESS) and ForceFailure (FAILURE)."""
+
+    def execute_tick(self: DecoratorNode) -> int:
+        self.status = 1
+        s = self._c()
+        if s == 2 or s == 3:
+            self.reset_child()
+            self.status = result
+            return result
+        return s
+
+    return own_code(execute_tick)
+
+
 class ForceSuccess(DecoratorNode):
     """A completed child becomes SUCCESS."""
 
     __slots__ = ()
     type_id: ClassVar[str] = "ForceSuccess"
-
-    def execute_tick(self) -> int:
-        self.status = 1
-        s = self._c()
-        if s == 2 or s == 3:
-            self.reset_child()
-            self.status = 2
-            return 2
-        return s
+    execute_tick = _force_tick(2)
 
 
 class ForceFailure(DecoratorNode):
@@ -66,15 +73,7 @@ class ForceFailure(DecoratorNode):
 
     __slots__ = ()
     type_id: ClassVar[str] = "ForceFailure"
-
-    def execute_tick(self) -> int:
-        self.status = 1
-        s = self._c()
-        if s == 2 or s == 3:
-            self.reset_child()
-            self.status = 3
-            return 3
-        return s
+    execute_tick = _force_tick(3)
 
 
 class KeepRunningUntilFailure(DecoratorNode):

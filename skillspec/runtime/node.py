@@ -8,16 +8,31 @@ Hot-path design (the engine ticks at 1 kHz and is benchmarked against BT.CPP):
   ``tick()`` call, saving one Python call per node per tick;
 * parents call children through cached bound methods (``ControlNode._ct``,
   ``DecoratorNode._c``). Tracing swaps these for recording wrappers, so tracing costs
-  nothing when it is off.
+  nothing when it is off;
+* mirror pairs (Sequence/Fallback, ForceSuccess/ForceFailure, ...) share one ``execute_tick``
+  written once in a factory, one function per class (see :func:`own_code`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any, ClassVar
 
 from .blackboard import _MISSING, Blackboard
 from .ports import NodeKind, NodeManifest, PortDirection, blackboard_key, coerce, convert_from_string
+
+
+def own_code(fn: Callable[..., int]) -> Callable[..., int]:
+    """Give a factory-made ``execute_tick`` a code object of its own, for the one class it serves.
+
+    A factory such as ``_ordered_tick(stop, go)`` writes the logic of a mirror pair once, with
+    the statuses as closure constants (as cheap to read as the literals they stand for). But
+    CPython (3.11+) keeps its attribute inline caches in the code object, one type each: the
+    two classes sharing one code object would keep missing them (measured +0.2-0.3 us per tick
+    of the benchmark tree), so each function made gets a fresh copy of the code.
+    """
+    fn.__code__ = fn.__code__.replace()
+    return fn
 
 
 class LogicError(RuntimeError):
