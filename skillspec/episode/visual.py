@@ -72,8 +72,9 @@ class VideoObserver:
         if self._renderer is None:
             self._renderer = make_renderer(backend.model, self.width, self.height)
             self._every = max(1, round(1.0 / (self.fps * backend.dt)))
+            self._camera = hole_camera(backend.hole_frame_nominal[:3, 3])
         if self._n % self._every == 0:
-            self._renderer.update_scene(backend.data)
+            self._renderer.update_scene(backend.data, camera=self._camera)
             self._frames.append(self._renderer.render().copy())
         self._n += 1
 
@@ -91,6 +92,17 @@ class VideoObserver:
                    f"{self.width}x{self.height}", "-r", str(self.fps), "-i", "-", "-pix_fmt", "yuv420p", str(self.path)]
             subprocess.run(cmd, input=b"".join(f.tobytes() for f in self._frames), check=True)
         self._renderer.close()
+
+
+def hole_camera(lookat: Any, distance: float = 0.45, azimuth: float = 135.0, elevation: float = -25.0) -> Any:
+    """A free camera looking at the hole: ``distance`` m, ``azimuth``/``elevation`` in degrees."""
+    import mujoco
+
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = lookat
+    cam.distance, cam.azimuth, cam.elevation = distance, azimuth, elevation
+    return cam
 
 
 def make_renderer(model: Any, width: int, height: int) -> Any:

@@ -138,3 +138,34 @@ def test_cli_bad_input_is_a_clear_error(args, message):
     assert proc.returncode == 1
     assert message in proc.stdout + proc.stderr
     assert "Traceback" not in proc.stdout + proc.stderr
+
+
+def _gl_available(backend: str) -> bool:
+    probe = ("import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=\"1\"/>"
+             "</worldbody></mujoco>'); mujoco.Renderer(m, 32, 32).render()")
+    return subprocess.run([sys.executable, "-c", probe], env={"MUJOCO_GL": backend, "PATH": "/usr/bin:/bin"},
+                          capture_output=True, timeout=60).returncode == 0
+
+
+@pytest.mark.skipif(not _gl_available("egl"), reason="no EGL OpenGL backend on this machine")
+def test_cli_video_renders_offscreen(tmp_path):
+    gif = tmp_path / "ep.gif"
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "run", "skills/runs/bt_object_a.yaml",
+                           "--t-max", "0.5", "--no-plot", "--out", str(tmp_path), "--video", str(gif)],
+                          capture_output=True, text=True, timeout=120, cwd=ROOT,
+                          env={"MUJOCO_GL": "egl", "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 3, proc.stderr  # the 0.5 s episode times out; the video is still written
+    from PIL import Image
+
+    with Image.open(gif) as im:
+        assert im.n_frames == 16  # one frame every round(1 / (30 fps * 1 ms)) = 33 ticks of 500
+
+
+@pytest.mark.skipif(_gl_available("osmesa"), reason="OSMesa is installed: nothing is missing")
+def test_cli_video_without_gl_backend_is_a_clear_error(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "run", "skills/runs/bt_object_a.yaml",
+                           "--t-max", "0.05", "--out", str(tmp_path), "--video", str(tmp_path / "v.gif")],
+                          capture_output=True, text=True, timeout=120, cwd=ROOT,
+                          env={"MUJOCO_GL": "osmesa", "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr and "offscreen rendering is unavailable" in proc.stderr, proc.stderr
