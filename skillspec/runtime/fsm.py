@@ -19,7 +19,7 @@ from typing import Any
 from .node import TreeNode
 from .status import STATUS_OF, Status
 from .tracing import Tracer
-from .tree import SimClock
+from .tree import Runnable, SimClock
 
 
 class _Sentinel:
@@ -44,7 +44,7 @@ ALWAYS: Any = _Sentinel("ALWAYS")
 Guard = TreeNode | _Sentinel
 
 
-class Fsm:
+class Fsm(Runnable):
     """State machine with the ``Tree`` surface (``tick_once``, ``halt``, ``enable_tracing``).
 
     ``states`` maps a state name to its action node (``None`` for terminal states);
@@ -164,15 +164,6 @@ class Fsm:
             if s != 4:
                 self._result = s
         return 1
-
-    def tick_while_running(self, max_ticks: int = 1_000_000) -> Status:
-        """Tick until a terminal state is reached (or ``max_ticks``)."""
-        status = Status.RUNNING
-        for _ in range(max_ticks):
-            status = self.tick_once()
-            if status != Status.RUNNING:
-                break
-        return status
 
     def halt(self) -> None:
         """Halt the active action and return to the initial state."""

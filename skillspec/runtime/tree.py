@@ -29,7 +29,23 @@ class SimClock:
         self.now += self.dt if dt is None else dt
 
 
-class Tree:
+class Runnable:
+    """What Tree and Fsm share: ``tick_while_running`` over their own ``tick_once``."""
+
+    def tick_once(self) -> Status:
+        raise NotImplementedError
+
+    def tick_while_running(self, max_ticks: int = 1_000_000) -> Status:
+        """Tick until no longer RUNNING (or ``max_ticks`` is reached)."""
+        status = Status.RUNNING
+        for _ in range(max_ticks):
+            status = self.tick_once()
+            if status != Status.RUNNING:
+                break
+        return status
+
+
+class Tree(Runnable):
     """A runnable behavior tree (BT.CPP ``Tree``).
 
     ``clock() -> float`` is simulated time in seconds used by Timeout/Delay. If no clock is
@@ -80,15 +96,6 @@ class Tree:
         if clock is not None:
             clock.now += clock.dt
         return _STATUS_OF[s]
-
-    def tick_while_running(self, max_ticks: int = 1_000_000) -> Status:
-        """Tick until the root is no longer RUNNING (or ``max_ticks`` is reached)."""
-        status = Status.RUNNING
-        for _ in range(max_ticks):
-            status = self.tick_once()
-            if status != Status.RUNNING:
-                break
-        return status
 
     def halt(self) -> None:
         """Halt the tree like BT.CPP ``haltTree``: halt the root, then every node, then reset.
