@@ -16,9 +16,9 @@ cycles and chains deeper than :data:`MAX_EXTENDS_DEPTH` are errors.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from skillspec.io.errors import SpecError, SpecErrors
 from skillspec.io.yaml_reader import Locations, load_yaml, read_text, validate_model
@@ -29,6 +29,7 @@ FIELDWISE_SECTIONS = ("estimator", "success", "failure")
 CONTROL_SECTIONS = ("tree", "fsm")
 OWN_FIELDS = ("skillspec", "name", "description", "abstract", "extends")
 MAX_EXTENDS_DEPTH = 8
+_R = TypeVar("_R")
 
 
 def _extends_list(data: dict[str, Any], locs: Locations) -> list[tuple[str, tuple[str | int, ...]]]:
@@ -75,14 +76,19 @@ RAW_READERS: dict[str, Callable[[str | Path], tuple[dict[str, Any], Locations]]]
     ".yaml": load_yaml, ".yml": load_yaml, ".xml": _load_xml}
 
 
-def read_raw(path: str | Path) -> tuple[dict[str, Any], Locations]:
-    """Read one skill file of any known format into raw data and Locations (no ``extends``)."""
-    reader = RAW_READERS.get(Path(path).suffix.lower())
+def _reader_for(path: str | Path, readers: Mapping[str, _R]) -> _R:
+    """The reader registered for the file's suffix, or the located "unknown skill file type" error."""
+    reader = readers.get(Path(path).suffix.lower())
     if reader is None:
-        known = ", ".join(sorted(RAW_READERS))
+        known = ", ".join(sorted(readers))
         raise SpecErrors([SpecError(str(path), 0, 0, "", f"unknown skill file type '{Path(path).suffix}' "
                                     f"(expected {known})")])
-    return reader(path)
+    return reader
+
+
+def read_raw(path: str | Path) -> tuple[dict[str, Any], Locations]:
+    """Read one skill file of any known format into raw data and Locations (no ``extends``)."""
+    return _reader_for(path, RAW_READERS)(path)
 
 
 def _load(path: str, chain: tuple[str, ...]) -> tuple[dict[str, Any], Locations]:
@@ -141,9 +147,4 @@ def load_skill_document(path: str | Path) -> tuple[SkillSpec, Locations]:
     """
     if not Path(path).is_file():
         read_text(path)  # raises the located "cannot read" / "is a directory" error
-    reader = SKILL_READERS.get(Path(path).suffix.lower())
-    if reader is None:
-        known = ", ".join(sorted(SKILL_READERS))
-        raise SpecErrors([SpecError(str(path), 0, 0, "", f"unknown skill file type '{Path(path).suffix}' "
-                                    f"(expected {known})")])
-    return reader(path)
+    return _reader_for(path, SKILL_READERS)(path)
