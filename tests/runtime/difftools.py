@@ -72,32 +72,57 @@ def leaf_kinds(desc: tuple, out: dict[int, str] | None = None) -> dict[int, str]
     return out
 
 
-def run_ours(desc: tuple, scripts: dict[int, Sequence[str]], ticks: int) -> tuple[list[str], list[str]]:
-    """Tick the skillspec tree; returns (root statuses, leaf events)."""
+def _script_leaves(desc: tuple, scripts: dict[int, Sequence[str]], statuses: dict[str, Any],
+                   register_condition: Any, register_stateful: Any) -> list[str]:
+    """Register leaf ``L<idx>`` of every scripted leaf in one engine's factory; returns the event log.
+
+    ``statuses`` maps "S"/"F"/"R"/"K" to the engine's status values; both engines get these very
+    callables, so their leaf events are comparable line by line.
+    """
     log: list[str] = []
     ls = LeafScripts(scripts, log)
-    f = builtin_factory()
     for idx, kind in leaf_kinds(desc).items():
         if kind == "Cond":
-            def cond(_n: Any, i: int = idx) -> Status:
+            def cond(_n: Any, i: int = idx) -> Any:
                 v = ls.next(i)
                 log.append(f"L{i}.tick={v}")
-                return _OURS[v]
-            f.register_simple_condition(f"L{idx}", cond)
+                return statuses[v]
+            register_condition(f"L{idx}", cond)
         else:
-            def start(_n: Any, i: int = idx) -> Status:
+            def start(_n: Any, i: int = idx) -> Any:
                 v = ls.next(i)
                 log.append(f"L{i}.start={v}")
-                return _OURS[v]
+                return statuses[v]
 
-            def running(_n: Any, i: int = idx) -> Status:
+            def running(_n: Any, i: int = idx) -> Any:
                 v = ls.next(i)
                 log.append(f"L{i}.running={v}")
-                return _OURS[v]
+                return statuses[v]
 
             def halted(_n: Any, i: int = idx) -> None:
                 log.append(f"L{i}.halt")
-            f.register_stateful_action(f"L{idx}", start, running, halted)
+            register_stateful(f"L{idx}", start, running, halted)
+    return log
+
+
+def _drive(tick: Any, halt: Any, ticks: int, log: list[str]) -> tuple[list[str], list[str]]:
+    """Tick ``ticks`` times (stopping at the first exception), then halt; (root statuses, leaf events)."""
+    statuses = []
+    for _ in range(ticks):
+        try:
+            statuses.append(tick().name)
+        except Exception:  # BT.CPP logic errors: compare only that both engines raise
+            statuses.append("EXCEPTION")
+            return statuses, list(log)
+    log.append("HALT")
+    halt()
+    return statuses, list(log)
+
+
+def run_ours(desc: tuple, scripts: dict[int, Sequence[str]], ticks: int) -> tuple[list[str], list[str]]:
+    """Tick the skillspec tree; returns (root statuses, leaf events)."""
+    f = builtin_factory()
+    log = _script_leaves(desc, scripts, _OURS, f.register_simple_condition, f.register_stateful_action)
 
     def build(d: tuple) -> tuple:
         t, ports, kids = d
@@ -106,16 +131,7 @@ def run_ours(desc: tuple, scripts: dict[int, Sequence[str]], ticks: int) -> tupl
         return (t, t, ports, [build(k) for k in kids])
 
     tree = Tree(f.build(build(desc)))
-    statuses = []
-    for _ in range(ticks):
-        try:
-            statuses.append(tree.tick_once().name)
-        except Exception:  # BT.CPP logic errors: compare only that both engines raise
-            statuses.append("EXCEPTION")
-            return statuses, list(log)
-    log.append("HALT")
-    tree.halt()
-    return statuses, list(log)
+    return _drive(tree.tick_once, tree.halt, ticks, log)
 
 
 def run_btcpp(desc: tuple, scripts: dict[int, Sequence[str]], ticks: int) -> tuple[list[str], list[str]]:
@@ -124,41 +140,10 @@ def run_btcpp(desc: tuple, scripts: dict[int, Sequence[str]], ticks: int) -> tup
 
     theirs = {"S": btp.NodeStatus.SUCCESS, "F": btp.NodeStatus.FAILURE,
               "R": btp.NodeStatus.RUNNING, "K": btp.NodeStatus.SKIPPED}
-    log: list[str] = []
-    ls = LeafScripts(scripts, log)
     f = btp.BehaviorTreeFactory()
-    for idx, kind in leaf_kinds(desc).items():
-        if kind == "Cond":
-            def cond(_n: Any, i: int = idx) -> Any:
-                v = ls.next(i)
-                log.append(f"L{i}.tick={v}")
-                return theirs[v]
-            f.register_simple_condition(f"L{idx}", cond)
-        else:
-            def start(_n: Any, i: int = idx) -> Any:
-                v = ls.next(i)
-                log.append(f"L{i}.start={v}")
-                return theirs[v]
-
-            def running(_n: Any, i: int = idx) -> Any:
-                v = ls.next(i)
-                log.append(f"L{i}.running={v}")
-                return theirs[v]
-
-            def halted(_n: Any, i: int = idx) -> None:
-                log.append(f"L{i}.halt")
-            f.register_simple_stateful_action(f"L{idx}", start, running, halted)
+    log = _script_leaves(desc, scripts, theirs, f.register_simple_condition, f.register_simple_stateful_action)
     tree = f.create_tree_from_text(to_xml(desc, scripts))
-    statuses = []
-    for _ in range(ticks):
-        try:
-            statuses.append(tree.tick_exactly_once().name)
-        except Exception:
-            statuses.append("EXCEPTION")
-            return statuses, list(log)
-    log.append("HALT")
-    tree.halt_tree()
-    result = statuses, list(log)
+    result = _drive(tree.tick_exactly_once, tree.halt_tree, ticks, log)
     del tree  # BT.CPP halts the tree again on destruction; not part of the comparison
     return result
 
