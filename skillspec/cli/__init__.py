@@ -53,6 +53,23 @@ def _register_commands() -> None:
                 traceback.print_exc()
 
 
+def environment_problem(exc: BaseException) -> str | None:
+    """A message for failures caused by the environment rather than by skillspec, else None.
+
+    MuJoCo loads the OpenGL backend named by ``MUJOCO_GL`` when it is imported, so a value naming a
+    missing library breaks every command that simulates, not only rendering.
+    """
+    tb = exc.__traceback__
+    while tb is not None:
+        module = tb.tb_frame.f_globals.get("__name__", "")
+        if module.startswith(("mujoco.rendering", "mujoco.egl", "mujoco.osmesa", "mujoco.glfw", "OpenGL")):
+            gl = os.environ.get("MUJOCO_GL", "(unset)")
+            return (f"MuJoCo could not load the OpenGL backend MUJOCO_GL={gl} ({type(exc).__name__}: {exc}); "
+                    "unset MUJOCO_GL, or install the backend (Debian: libegl1 for egl, libosmesa6 for osmesa)")
+        tb = tb.tb_next
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point; returns (and exits with) the process exit code."""
     _register_commands()
@@ -72,9 +89,13 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:
         if os.environ.get("SKILLSPEC_DEBUG"):
             traceback.print_exc()
-        err_console.print(f"skillspec: internal error: {type(exc).__name__}: {exc}", markup=False)
-        err_console.print("please report this at the project's issue tracker "
-                          "(run with SKILLSPEC_DEBUG=1 for the traceback)", markup=False)
+        problem = environment_problem(exc)
+        if problem is not None:
+            err_console.print(f"skillspec: {problem}", markup=False)
+        else:
+            err_console.print(f"skillspec: internal error: {type(exc).__name__}: {exc}", markup=False)
+            err_console.print("please report this at the project's issue tracker "
+                              "(run with SKILLSPEC_DEBUG=1 for the traceback)", markup=False)
         code = 1
     if argv is None:
         sys.exit(code)

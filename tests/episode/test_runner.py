@@ -168,4 +168,6 @@ def test_cli_video_without_gl_backend_is_a_clear_error(tmp_path):
                           capture_output=True, text=True, timeout=120, cwd=ROOT,
                           env={"MUJOCO_GL": "osmesa", "PATH": "/usr/bin:/bin"})
     assert proc.returncode == 1
-    assert "Traceback" not in proc.stderr and "offscreen rendering is unavailable" in proc.stderr, proc.stderr
+    # MuJoCo loads the MUJOCO_GL backend on import, so the run stops before simulating, with a clear message
+    assert "Traceback" not in proc.stderr and "internal error" not in proc.stderr
+    assert "MUJOCO_GL=osmesa" in proc.stderr and "libosmesa6" in proc.stderr, proc.stderr
