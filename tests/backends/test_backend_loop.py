@@ -17,13 +17,6 @@ pytestmark = pytest.mark.sim
 TASK = load_task(Path(__file__).resolve().parents[2] / "skills" / "tasks" / "object_a.yaml")
 
 
-@pytest.fixture(scope="module")
-def backend() -> MujocoFrankaBackend:
-    be = MujocoFrankaBackend()
-    be.reset(TASK, 0)
-    return be
-
-
 def test_reset_places_peg_above_nominal_hole(backend: MujocoFrankaBackend) -> None:
     s = backend.reset(TASK, seed=7)
     assert isinstance(s, RobotState) and s.time == 0.0

@@ -16,13 +16,6 @@ from skillspec.spec.task import load_task
 TASK = load_task(Path(__file__).resolve().parents[2] / "skills" / "tasks" / "object_a.yaml")
 
 
-@pytest.fixture(scope="module")
-def backend() -> MujocoFrankaBackend:
-    be = MujocoFrankaBackend()
-    be.reset(TASK, 0)
-    return be
-
-
 def _hold(state, stiffness) -> ImpedanceCommand:
     return ImpedanceCommand(
         position_d=state.ee_position.copy(),
