@@ -111,17 +111,23 @@ class Script:
         self._ev("Push.halt")
 
 
+def register_leaves(script: Script, condition: Callable[..., object], stateful: Callable[..., object]) -> None:
+    """Register the six leaves with a factory's ``condition(id, fn)`` and
+    ``stateful(id, on_start, on_running, on_halted)`` (skillspec and BT.CPP alike)."""
+    stateful("Approach", script.approach_start, script.done_running, None)
+    stateful("Contact", script.contact_start, script.done_running, None)
+    condition("Inserted", script.inserted)
+    condition("Aligned", script.aligned)
+    stateful("Wiggle", script.wiggle_start, script.wiggle_running, script.wiggle_halted)
+    stateful("Push", script.push_start, script.push_running, script.push_halted)
+
+
 # -- engines: each returns a zero-argument tick callable -----------------------------------------
 def make_skillspec(script: Script) -> Callable[[], object]:
     from skillspec.runtime import Tree, builtin_factory
 
     f = builtin_factory()
-    f.register_stateful_action("Approach", script.approach_start, script.done_running)
-    f.register_stateful_action("Contact", script.contact_start, script.done_running)
-    f.register_simple_condition("Inserted", script.inserted)
-    f.register_simple_condition("Aligned", script.aligned)
-    f.register_stateful_action("Wiggle", script.wiggle_start, script.wiggle_running, script.wiggle_halted)
-    f.register_stateful_action("Push", script.push_start, script.push_running, script.push_halted)
+    register_leaves(script, f.register_simple_condition, f.register_stateful_action)
 
     def leaf(t: str) -> tuple:
         return (t, t, {}, [])
@@ -142,12 +148,7 @@ def make_btcpp(script: Script) -> Callable[[], object]:
     import behaviortreepy as btp
 
     f = btp.BehaviorTreeFactory()
-    f.register_simple_stateful_action("Approach", script.approach_start, script.done_running, None)
-    f.register_simple_stateful_action("Contact", script.contact_start, script.done_running, None)
-    f.register_simple_condition("Inserted", script.inserted)
-    f.register_simple_condition("Aligned", script.aligned)
-    f.register_simple_stateful_action("Wiggle", script.wiggle_start, script.wiggle_running, script.wiggle_halted)
-    f.register_simple_stateful_action("Push", script.push_start, script.push_running, script.push_halted)
+    register_leaves(script, f.register_simple_condition, f.register_simple_stateful_action)
     tree = f.create_tree_from_text(XML)
     make_btcpp.keepalive = (f, tree)  # type: ignore[attr-defined]
     return tree.tick_exactly_once
