@@ -16,12 +16,14 @@ ROOT = Path(__file__).resolve().parents[2]
 HOSTILE = ROOT / "tests" / "data" / "xml" / "hostile"
 CLI = [str(Path(sys.executable).parent / "skillspec")]
 
+# every DOCTYPE attack is refused the same way, at the DOCTYPE
+_NO_DOCTYPE = (2, 1, "DOCTYPE and entity declarations are not allowed")
 # file -> (line, column, fragment of the message)
 CASES = {
-    "xxe_passwd.xml": (2, 1, "DOCTYPE and entity declarations are not allowed"),
-    "xxe_parameter_entity.xml": (2, 1, "DOCTYPE and entity declarations are not allowed"),
-    "external_dtd.xml": (2, 1, "DOCTYPE and entity declarations are not allowed"),
-    "billion_laughs.xml": (2, 1, "DOCTYPE and entity declarations are not allowed"),
+    "xxe_passwd.xml": _NO_DOCTYPE,
+    "xxe_parameter_entity.xml": _NO_DOCTYPE,
+    "external_dtd.xml": _NO_DOCTYPE,
+    "billion_laughs.xml": _NO_DOCTYPE,
     "unclosed.xml": (5, 3, "</BehaviorTree> closes <Sequence> opened at line 3"),
     "truncated.xml": (5, 1, "the file ends inside <Sequence> opened at line 3"),
     "wrong_root.xml": (3, 1, "the document element must be <root BTCPP_format=\"4\">, found <tree>"),
