@@ -4,15 +4,17 @@ Tree (root Sequence at depth 1, depth 5):
 
     Sequence[Approach, Contact,
              ReactiveFallback[Inserted,
-                              ReactiveSequence[Fallback[Aligned, Wiggle], Push]]]
+                              ReactiveSequence[ReactiveFallback[Aligned, Wiggle], Push]]]
+
+This is the shipped skills/insertion_bt.yaml (the inner ReactiveFallback re-checks Aligned every tick).
 
 Leaves are scripted Python callables, identical in every engine (each returns that engine's
 native status values; BT.CPP calls them through pybind11): Approach/Contact succeed
 on start, Inserted is always false, Aligned alternates false/true per call, Wiggle runs for
-one tick then succeeds, Push keeps running. The steady state cycles (3 ticks) through
-"Aligned false -> Wiggle running (Push halted)", "Wiggle succeeds -> Push starts" and
-"Aligned true -> Push running". Every engine ticks the same scripts and the benchmark
-checks that the leaf-event logs agree before timing.
+one tick then succeeds, Push keeps running. Because Aligned is re-checked on every tick, the
+steady state keeps switching between Wiggle and Push, each start halting the other: the
+reactive switching the insertion skill relies on. Every engine ticks the same scripts and the
+benchmark checks that the leaf-event logs agree before timing.
 
 Usage: python benchmarks/bt_tick.py [--ticks N] [--repeats R]
 """
@@ -37,10 +39,10 @@ XML = """
       <ReactiveFallback>
         <Inserted/>
         <ReactiveSequence>
-          <Fallback>
+          <ReactiveFallback>
             <Aligned/>
             <Wiggle/>
-          </Fallback>
+          </ReactiveFallback>
           <Push/>
         </ReactiveSequence>
       </ReactiveFallback>
@@ -137,7 +139,7 @@ def make_skillspec(script: Script) -> Callable[[], object]:
         ("ReactiveFallback", "rf", {}, [
             leaf("Inserted"),
             ("ReactiveSequence", "rs", {}, [
-                ("Fallback", "fb", {}, [leaf("Aligned"), leaf("Wiggle")]),
+                ("ReactiveFallback", "fb", {}, [leaf("Aligned"), leaf("Wiggle")]),
                 leaf("Push")])])])
     tree = Tree(f.build(desc))
     assert tree.depth() == 5
@@ -193,7 +195,7 @@ def make_py_trees(script: Script) -> Callable[[], object]:
         py_trees.composites.Selector("rf", memory=False, children=[
             Cond("Inserted", script.inserted),
             py_trees.composites.Sequence("rs", memory=False, children=[
-                py_trees.composites.Selector("fb", memory=True, children=[
+                py_trees.composites.Selector("fb", memory=False, children=[
                     Cond("Aligned", script.aligned),
                     Stateful("Wiggle", script.wiggle_start, script.wiggle_running, script.wiggle_halted)]),
                 Stateful("Push", script.push_start, script.push_running, script.push_halted)])])])
