@@ -94,19 +94,16 @@ class KeepRunningUntilFailure(DecoratorNode):
         return 1  # BT.CPP also returns its own (RUNNING) status when the child is SKIPPED
 
 
-class Repeat(DecoratorNode):
-    """Repeat the child ``num_cycles`` times (-1 = forever) while it succeeds."""
+def _loop_tick(port: str, again: int, stop: int, refresh: bool) -> Callable[[_LoopDecorator], int]:
+    """``execute_tick`` of Repeat (loop on SUCCESS, stop on FAILURE) and RetryUntilSuccessful (the mirror).
 
-    __slots__ = ("_count",)
-    type_id: ClassVar[str] = "Repeat"
+    The child is ticked again while it returns ``again`` and fewer than ``port`` loops were done (-1 =
+    forever); ``stop`` ends it at once. ``refresh``: re-read ``port`` after each loop, as BT.CPP's
+    RetryUntilSuccessful does (its Repeat reads it once per tick).
+    """
 
-    def __init__(self, name: str = "", child: TreeNode | None = None, ports: Mapping[str, object] | None = None,
-                 blackboard: Blackboard | None = None, manifest: NodeManifest | None = None) -> None:
-        self._count = 0
-        super().__init__(name, child, ports, blackboard, manifest or DECORATOR_MANIFESTS["Repeat"][0])
-
-    def execute_tick(self) -> int:
-        n = int(self.get_input("num_cycles"))
+    def execute_tick(self: _LoopDecorator) -> int:
+        n = int(self.get_input(port))
         do_loop = self._count < n or n == -1
         self.status = 1
         child = self.child
@@ -114,17 +111,19 @@ class Repeat(DecoratorNode):
         while do_loop:
             prev = child.status  # type: ignore[union-attr]
             s = tick()
-            if s == 2:
+            if s == again:
                 self._count += 1
+                if refresh:
+                    n = int(self.get_input(port))
                 do_loop = self._count < n or n == -1
                 self.reset_child()
                 if prev == 0 and do_loop:
                     return 1  # synchronous child: yield (BT.CPP wake-up)
-            elif s == 3:
+            elif s == stop:
                 self._count = 0
                 self.reset_child()
-                self.status = 3
-                return 3
+                self.status = stop
+                return stop
             elif s == 1:
                 return 1
             elif s == 4:
@@ -133,61 +132,41 @@ class Repeat(DecoratorNode):
             else:
                 raise LogicError(f"[{self.name}]: a child should not return IDLE")
         self._count = 0
-        self.status = 2
-        return 2
+        self.status = again
+        return again
+
+    return own_code(execute_tick)
+
+
+class _LoopDecorator(DecoratorNode):
+    """Shared state of Repeat and RetryUntilSuccessful: the loops done so far (reset by halt)."""
+
+    __slots__ = ("_count",)
+
+    def __init__(self, name: str = "", child: TreeNode | None = None, ports: Mapping[str, object] | None = None,
+                 blackboard: Blackboard | None = None, manifest: NodeManifest | None = None) -> None:
+        self._count = 0
+        super().__init__(name, child, ports, blackboard, manifest or DECORATOR_MANIFESTS[self.type_id][0])
 
     def halt(self) -> None:
         self._count = 0
         DecoratorNode.halt(self)
 
 
-class RetryUntilSuccessful(DecoratorNode):
+class Repeat(_LoopDecorator):
+    """Repeat the child ``num_cycles`` times (-1 = forever) while it succeeds."""
+
+    __slots__ = ()
+    type_id: ClassVar[str] = "Repeat"
+    execute_tick = _loop_tick("num_cycles", again=2, stop=3, refresh=False)
+
+
+class RetryUntilSuccessful(_LoopDecorator):
     """Retry the child up to ``num_attempts`` times (-1 = forever) while it fails."""
 
-    __slots__ = ("_tries",)
+    __slots__ = ()
     type_id: ClassVar[str] = "RetryUntilSuccessful"
-
-    def __init__(self, name: str = "", child: TreeNode | None = None, ports: Mapping[str, object] | None = None,
-                 blackboard: Blackboard | None = None, manifest: NodeManifest | None = None) -> None:
-        self._tries = 0
-        super().__init__(name, child, ports, blackboard,
-                         manifest or DECORATOR_MANIFESTS["RetryUntilSuccessful"][0])
-
-    def execute_tick(self) -> int:
-        n = int(self.get_input("num_attempts"))
-        do_loop = self._tries < n or n == -1
-        self.status = 1
-        child = self.child
-        tick = self._c
-        while do_loop:
-            prev = child.status  # type: ignore[union-attr]
-            s = tick()
-            if s == 2:
-                self._tries = 0
-                self.reset_child()
-                self.status = 2
-                return 2
-            if s == 3:
-                self._tries += 1
-                n = int(self.get_input("num_attempts"))  # BT.CPP refreshes it here
-                do_loop = self._tries < n or n == -1
-                self.reset_child()
-                if prev == 0 and do_loop:
-                    return 1
-            elif s == 1:
-                return 1
-            elif s == 4:
-                self.reset_child()
-                return 4
-            else:
-                raise LogicError(f"[{self.name}]: a child should not return IDLE")
-        self._tries = 0
-        self.status = 3
-        return 3
-
-    def halt(self) -> None:
-        self._tries = 0
-        DecoratorNode.halt(self)
+    execute_tick = _loop_tick("num_attempts", again=3, stop=2, refresh=True)
 
 
 class RunOnce(DecoratorNode):
