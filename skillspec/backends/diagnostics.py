@@ -207,6 +207,8 @@ def wiggle_insertion(
     t_contact, wiggle_t0, max_f = -1.0, 0.0, 0.0
     z_contact, pushing = 0.0, False
     entry = task.hole.chamfer + 0.0005
+    # Eq. 3 takes the five oscillating axes (x, y, rx, ry, rz); the z entry of the 6-vectors is the push
+    amplitude, frequency, phase = (np.delete(p[k], 2) for k in ("amplitude", "frequency", "phase"))
     steps = int(limit / backend.dt)
     for _ in range(steps):
         t = state.time
@@ -239,7 +241,7 @@ def wiggle_insertion(
             cmd.wrench_ff[:] = 0.0
             cmd.wrench_ff[:3] = rot[:, 2] * p["amplitude"][2]
         elif not pushing:
-            local = lissajous_wrench(t - wiggle_t0, p["amplitude"], p["frequency"], p["phase"])
+            local = lissajous_wrench(t - wiggle_t0, amplitude, frequency, phase, p["amplitude"][2])
             cmd.wrench_ff[:3] = rot @ local[:3]
             cmd.wrench_ff[3:] = rot @ local[3:]
         state = backend.step(ctl.torque(state, cmd))

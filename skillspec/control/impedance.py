@@ -26,6 +26,7 @@ import pinocchio as pin
 from skillspec.control.command import ImpedanceCommand
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+TWO_PI = 2.0 * math.pi
 
 
 class CartesianImpedanceController:
@@ -191,23 +192,29 @@ class CartesianImpedanceController:
         return f_r - f_ext
 
 
-def lissajous_wrench(
-    t: float,
-    amplitude: np.ndarray,
-    frequency: np.ndarray,
-    phase: np.ndarray,
-) -> np.ndarray:
-    """Wiggle feed-forward of paper Eq. 3: F_i = a_i sin(2 pi f_i t + phi_i), z constant.
+def lissajous_wrench(t: float, amplitude: np.ndarray, frequency: np.ndarray, phase: np.ndarray,
+                     push_force: float, out: np.ndarray | None = None) -> np.ndarray:
+    """Wiggle feed-forward of paper Eq. 3: F_i = a_i sin(2 pi f_i t + phi_i) for x, y, rx, ry, rz; F_z = a_z.
 
     Args:
-        t: time since the wiggle started, s.
-        amplitude: (6,) [a_x, a_y, a_z, a_rx, a_ry, a_rz], N and Nm (a_z is the constant push).
-        frequency: (6,) Hz; entry 2 (z) is ignored.
-        phase: (6,) rad; entry 2 (z) is ignored.
+        t: time base (time since the wiggle started), s.
+        amplitude: (5,) amplitudes for x, y (N) and rx, ry, rz (Nm).
+        frequency: (5,) frequencies, Hz.
+        phase: (5,) phases, rad.
+        push_force: constant a_z along the insertion axis, N.
+        out: optional (6,) array to write into (the primitives' hot path allocates nothing).
 
     Returns:
-        (6,) wrench, N and Nm, in the frame the amplitudes are given in.
+        (6,) wrench [Fx, Fy, Fz, Mx, My, Mz], N and Nm, in the frame the amplitudes are given in.
     """
-    w = amplitude * np.sin(2.0 * np.pi * frequency * t + phase)
-    w[2] = amplitude[2]
+    w = np.empty(6) if out is None else out
+    # amplitude * sin(TWO_PI * frequency * t + phase), evaluated in place (same operations, one array)
+    s = frequency * TWO_PI
+    s *= t
+    s += phase
+    np.sin(s, out=s)
+    s *= amplitude
+    w[0], w[1] = s[0], s[1]
+    w[2] = push_force
+    w[3:] = s[2:]
     return w

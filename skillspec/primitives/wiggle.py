@@ -7,43 +7,12 @@ would fight the insertion as the peg goes deeper).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from skillspec.control.impedance import lissajous_wrench
 from skillspec.primitives.catalog import PushArgs, WiggleArgs
 from skillspec.primitives.context import SkillContext
 from skillspec.runtime.status import RUNNING
-
-TWO_PI = 2.0 * math.pi
-
-
-def lissajous_wrench(t: float, amplitude: np.ndarray, frequency: np.ndarray, phase: np.ndarray,
-                     push_force: float, out: np.ndarray | None = None) -> np.ndarray:
-    """Feed-forward wrench of paper Eq. 3 in the task frame.
-
-    Args:
-        t: time base, s.
-        amplitude: (5,) amplitudes for x, y (N) and rx, ry, rz (Nm).
-        frequency: (5,) frequencies, Hz.
-        phase: (5,) phases, rad.
-        push_force: constant a_z along the insertion axis, N.
-        out: optional (6,) array to write into.
-
-    Returns:
-        (6,) wrench [Fx, Fy, Fz, Mx, My, Mz], N and Nm.
-    """
-    w = np.empty(6) if out is None else out
-    # amplitude * sin(TWO_PI * frequency * t + phase), evaluated in place (same operations, one array)
-    s = frequency * TWO_PI
-    s *= t
-    s += phase
-    np.sin(s, out=s)
-    s *= amplitude
-    w[0], w[1] = s[0], s[1]
-    w[2] = push_force
-    w[3:] = s[2:]
-    return w
 
 
 class _HoldLateral:

@@ -108,7 +108,7 @@ def test_lissajous_matches_eq3() -> None:
     a = np.array([1.792, 2.360, 4.931, 0.766, 0.906, 3.228])
     f = np.array([2.179, 1.561, 0.0, 0.718, 0.720, 0.143])
     phi = np.array([-0.078, 0.776, 0.0, -1.562, 0.610, -0.119])
-    w = lissajous_wrench(0.3, a, f, phi)
+    w = lissajous_wrench(0.3, np.delete(a, 2), np.delete(f, 2), np.delete(phi, 2), a[2])
     assert w[0] == pytest.approx(1.792 * np.sin(2 * np.pi * 2.179 * 0.3 - 0.078))
     assert w[2] == pytest.approx(4.931)
     assert w[5] == pytest.approx(3.228 * np.sin(2 * np.pi * 0.143 * 0.3 - 0.119))
