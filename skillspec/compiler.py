@@ -208,14 +208,20 @@ class _StateTimer:
 
 def compile_skill(skill: SkillSpec, factory: NodeFactory | None, bind_leaf: BindLeaf, *,
                   leaf_types: Mapping[str, LeafType] = CATALOG, clock: Callable[[], float] | None = None,
-                  blackboard: Blackboard | None = None, locations: Locations | None = None) -> Tree | Fsm:
+                  blackboard: Blackboard | None = None, locations: Locations | None = None,
+                  checker: SkillChecker | None = None) -> Tree | Fsm:
     """Check ``skill`` and build its runtime ``Tree`` (``tree`` skills) or ``Fsm`` (``fsm`` skills).
 
     ``factory`` provides the built-in controls/decorators (default :func:`builtin_factory`); ``clock`` is
-    simulated time in s (default: the runtime's own 1 ms SimClock). Raises :class:`SpecErrors`.
+    simulated time in s (default: the runtime's own 1 ms SimClock). ``checker``: what :func:`check`
+    returned for this same ``skill`` object, for callers that also need it (the skill is then not
+    checked twice). Raises :class:`SpecErrors`.
     """
     factory = factory or builtin_factory()
-    checker = check(skill, factory=factory, leaf_types=leaf_types, locations=locations)
+    if checker is None:
+        checker = check(skill, factory=factory, leaf_types=leaf_types, locations=locations)
+    elif checker.skill is not skill:
+        raise ValueError("compile_skill: the checker was made for another skill object")
     if skill.kind == "abstract":
         _raise([Issue(("abstract",), "an abstract skill cannot be compiled; compile a skill that extends it")],
                locations, skill)

@@ -204,7 +204,7 @@ def show(
     checker = check(skill, locations=locs)
     if skill.kind == "abstract":
         raise SpecErrors([SpecError(str(file), 1, 1, "abstract", "an abstract skill has no tree or fsm to show")])
-    compiled = compile_skill(skill, None, _placeholder_leaf, locations=locs)
+    compiled = compile_skill(skill, None, _placeholder_leaf, locations=locs, checker=checker)
     if dot:
         print(_tree_dot(skill, checker) if skill.tree is not None else _fsm_dot(skill), end="")
         raise typer.Exit(0)

@@ -195,8 +195,8 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
     timed = instrument or _not_instrumented
     binder = _LeafBinder(ctx, timed)
     clock = [0.0]
-    program = compile_skill(spec, None, binder, clock=lambda: clock[0])
     checker = check(spec)
+    program = compile_skill(spec, None, binder, clock=lambda: clock[0], checker=checker)
     success_check = _bind_condition(spec.success.condition, checker, ctx)
     failure_checks = [_bind_condition(name, checker, ctx) for name in spec.failure.conditions]
 

@@ -138,6 +138,16 @@ def test_each_occurrence_is_bound_separately() -> None:
     assert len({id(n) for n in tree.nodes()}) == 3
 
 
+def test_compile_reuses_a_given_checker() -> None:
+    skill = SkillSpec.model_validate({"name": "twice", "tree": {"Sequence": ["Approach", "Approach"]}})
+    checker = check(skill)
+    tree = compile_skill(skill, None, Script(), checker=checker)
+    assert len(list(tree.nodes())) == 3
+    other = SkillSpec.model_validate(skill.model_dump())
+    with pytest.raises(ValueError, match="another skill"):
+        compile_skill(other, None, Script(), checker=checker)
+
+
 def test_compile_errors_without_locations() -> None:
     skill = SkillSpec.model_validate({"name": "bad", "tree": {"Sequence": ["Aligend"]}})
     with pytest.raises(SpecErrors, match="did you mean 'Aligned'"):
