@@ -487,13 +487,6 @@ class MujocoFrankaBackend:
         return max(0.0, -float(np.min(d.contact.dist[: d.ncon])))
 
 
-def quat_to_mat(quat: np.ndarray) -> np.ndarray:
-    """(w, x, y, z) quaternion to a 3x3 rotation matrix."""
-    out = np.zeros(9)
-    mujoco.mju_quat2Mat(out, quat)
-    return out.reshape(3, 3)
-
-
 __all__ = [
     "TORQUE_LIMIT",
     "TORQUE_RATE_LIMIT",

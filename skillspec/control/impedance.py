@@ -96,16 +96,6 @@ class CartesianImpedanceController:
         """Task-space inertia Lambda = (J M^-1 J^T)^-1 (6, 6) of the last update (not used in the hot path)."""
         return np.linalg.inv(self.lambda_inv)
 
-    def _ensure_terms(self, q: np.ndarray, dq: np.ndarray) -> None:
-        # Cached per (q, dq) array *objects*: torque(), robot_wrench() and residual_wrench() on the same
-        # RobotState share one model pass. Arrays mutated in place are not detected (states are snapshots).
-        if q is not self._q or dq is not self._dq:
-            self.update_terms(q, dq)
-
-    def _solve_lambda_inv(self, x: np.ndarray) -> np.ndarray:
-        """Lambda @ x, i.e. solve (J M^-1 J^T) y = x with the Cholesky factor of the last update (C++)."""
-        return self._llt.solve(x)
-
     # --- control law ------------------------------------------------------------------------------
 
     def torque(self, state: object, cmd: ImpedanceCommand) -> np.ndarray:
@@ -115,7 +105,7 @@ class CartesianImpedanceController:
         Written for speed (about 25 small numpy ops): it runs every millisecond.
         """
         q, dq = state.q, state.dq  # type: ignore[attr-defined]
-        if q is not self._q or dq is not self._dq:  # _ensure_terms, inlined (hot path)
+        if q is not self._q or dq is not self._dq:  # terms cached per (q, dq) objects: see update_terms
             self.update_terms(q, dq)
         j, rot = self.jacobian, self._rot
         err = self._err

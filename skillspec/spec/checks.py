@@ -299,9 +299,3 @@ def port_type_problem(value: Any, tp: type) -> str | None:
     if ok is not None and not ok(v):
         return f"expects {tp.__name__}, got {value!r}"
     return None
-
-
-def check_skill(skill: SkillSpec, leaf_types: Mapping[str, LeafTypeInfo],
-                manifests: Mapping[str, NodeManifest]) -> list[Issue]:
-    """All static problems of ``skill`` (empty list = compiles)."""
-    return SkillChecker(skill, leaf_types, manifests).check()
