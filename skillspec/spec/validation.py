@@ -13,6 +13,7 @@ from typing import Any
 import pydantic
 
 from skillspec.spec.base import Issue, did_you_mean
+from skillspec.spec.tree import TREE_SYNTAX_ERROR, tree_syntax_issues
 
 PathTuple = tuple[str | int, ...]
 
@@ -87,8 +88,8 @@ def issues_from_validation(exc: pydantic.ValidationError, data: Any, model: Any,
         path, rest = _match_path(tuple(err["loc"]), data)
         kind, ctx = err["type"], err.get("ctx") or {}
         full = prefix + path
-        if kind == "tree_syntax":  # several located problems inside one tree (see spec.tree)
-            out.extend(Issue(full + i.path, i.message, i.key) for i in ctx.get("issues", []))
+        if kind == TREE_SYNTAX_ERROR:  # several located problems inside one tree (see spec.tree)
+            out.extend(Issue(full + i.path, i.message, i.key) for i in tree_syntax_issues(ctx))
             continue
         if "field" in ctx:  # a model validator that names the offending field
             full = full + tuple(ctx["field"])
