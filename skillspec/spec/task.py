@@ -304,39 +304,14 @@ def pose_matrix(position: Vec3 | np.ndarray, rpy: Vec3 | np.ndarray) -> np.ndarr
     return t
 
 
-class TaskFileError(ValueError):
-    """A task file could not be read or failed validation; ``str()`` says which file and why."""
-
-
 def load_task(path: str | Path) -> TaskSpec:
     """Read and validate a task YAML file.
 
-    Uses ``skillspec.io.yaml_reader.load_model`` (located errors) when that module is available, else a
-    plain ``yaml.safe_load`` + ``TaskSpec.model_validate``.
-
     Raises:
-        SpecErrors or TaskFileError: with the file name and every validation problem.
+        SpecErrors: located problems (``file:line:col: field: message``), all of them at once.
     """
-    path = Path(path)
-    try:
-        from skillspec.io.yaml_reader import load_model  # type: ignore[import-not-found]
-    except ImportError:
-        load_model = None
-    if load_model is not None:
-        return load_model(path, TaskSpec)
+    # spec sits left of io in the package layering (io builds on spec's models), so the located YAML
+    # reader is looked up at call time
+    from skillspec.io.yaml_reader import load_model
 
-    import yaml
-    from pydantic import ValidationError
-
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise TaskFileError(f"{path}: cannot read task file: {exc}") from None
-    try:
-        return TaskSpec.model_validate(data)
-    except ValidationError as exc:
-        lines = [
-            f"{path}: {'.'.join(str(p) for p in err['loc']) or '<root>'}: {err['msg']}"
-            for err in exc.errors()
-        ]
-        raise TaskFileError("\n".join(lines)) from None
+    return load_model(Path(path), TaskSpec)

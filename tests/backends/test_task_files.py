@@ -59,7 +59,7 @@ def _write(tmp_path: Path, mutate) -> Path:
 )
 def test_bad_task_rejected(tmp_path: Path, mutate, message: str) -> None:
     path = _write(tmp_path, mutate)
-    with pytest.raises(Exception) as info:  # SpecErrors (located) or TaskFileError
+    with pytest.raises(Exception) as info:  # SpecErrors (located)
         load_task(path)
     assert message in str(info.value)
     assert "bad.yaml" in str(info.value)  # the message names the file
