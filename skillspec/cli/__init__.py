@@ -56,9 +56,13 @@ def _register_commands() -> None:
 def environment_problem(exc: BaseException) -> str | None:
     """A message for failures caused by the environment rather than by skillspec, else None.
 
-    MuJoCo loads the OpenGL backend named by ``MUJOCO_GL`` when it is imported, so a value naming a
-    missing library breaks every command that simulates, not only rendering.
+    A file the user named that cannot be read or written (missing directory, permissions, a directory
+    where a file is expected) is an ``OSError`` carrying that file name. MuJoCo loads the OpenGL backend
+    named by ``MUJOCO_GL`` when it is imported, so a value naming a missing library breaks every command
+    that simulates, not only rendering.
     """
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror or exc}"
     tb = exc.__traceback__
     while tb is not None:
         module = tb.tb_frame.f_globals.get("__name__", "")

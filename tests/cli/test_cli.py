@@ -132,3 +132,11 @@ def test_usage_error_and_internal_error_have_no_traceback(monkeypatch, capsys) -
     captured = capsys.readouterr()
     assert "internal error: RuntimeError: kaput" in captured.err and "please report" in captured.err
     assert "Traceback" not in captured.out + captured.err
+
+
+def test_unwritable_output_is_reported_as_such(tmp_path, capsys) -> None:
+    out = tmp_path / "missing_dir" / "x.xml"
+    assert main(["convert", str(ROOT / "skills" / "insertion_bt.yaml"), "--to", "xml", "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert f"skillspec: {out}: No such file or directory" in err
+    assert "internal error" not in err and "Traceback" not in err
