@@ -8,8 +8,8 @@ from typing import Annotated
 
 import typer
 
-from skillspec.cli.cmd_run import UsageError, parse_overrides
-from skillspec.cli.output import console
+from skillspec.cli.cmd_run import parse_overrides
+from skillspec.cli.output import UsageError, console
 
 _RANGE = re.compile(r"^(\d+):(\d+)$")
 

@@ -10,18 +10,10 @@ from typing import Annotated, Any
 import typer
 import yaml
 
-from skillspec.cli.output import console, err_console
+from skillspec.cli.output import UsageError, console
 from skillspec.io.errors import SpecError, SpecErrors
 
 _SET = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)=(.+)$")
-
-
-class UsageError(typer.Exit):
-    """Print ``message`` on stderr and exit 1 (bad input, not a bug)."""
-
-    def __init__(self, message: str) -> None:
-        err_console.print(f"skillspec: {message}", markup=False)
-        super().__init__(1)
 
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
