@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 from skillspec.spec.base import did_you_mean
 
 PathTuple = tuple[str | int, ...]
-__all__ = ["PathTuple", "SpecError", "SpecErrors", "ErrorCollector", "did_you_mean", "format_path"]
+__all__ = ["PathTuple", "SpecError", "SpecErrors", "did_you_mean", "format_path"]
 
 
 def format_path(path: Sequence[str | int]) -> str:
@@ -60,23 +60,3 @@ class SpecErrors(Exception):
 
     def __len__(self) -> int:
         return len(self.errors)
-
-
-class ErrorCollector:
-    """Accumulates errors during a check pass; :meth:`raise_if_any` ends the pass."""
-
-    def __init__(self) -> None:
-        self.errors: list[SpecError] = []
-
-    def add(self, error: SpecError) -> None:
-        self.errors.append(error)
-
-    def extend(self, errors: Iterable[SpecError]) -> None:
-        self.errors.extend(errors)
-
-    def __bool__(self) -> bool:
-        return bool(self.errors)
-
-    def raise_if_any(self) -> None:
-        if self.errors:
-            raise SpecErrors(self.errors)
