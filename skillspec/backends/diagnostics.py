@@ -79,7 +79,7 @@ def _hold_command(state: RobotState, stiffness: np.ndarray) -> ImpedanceCommand:
 
 
 def place_peg_in_hole(
-    backend: MujocoFrankaBackend, task: TaskSpec, depth: float, lateral=(0.0, 0.0)
+    backend: MujocoFrankaBackend, task: TaskSpec, depth: float, lateral: tuple[float, float] = (0.0, 0.0)
 ) -> RobotState:
     """Reset and move the true hole so the aligned peg tip is at ``depth`` m (and ``lateral`` m off-axis)."""
     state = backend.reset(task, seed=0)
@@ -109,7 +109,7 @@ def press_against_wall(
     backend: MujocoFrankaBackend,
     task: TaskSpec,
     force: float = 20.0,
-    direction=(1.0, 0.0),
+    direction: tuple[float, float] = (1.0, 0.0),
     duration: float = 1.0,
 ) -> PressResult:
     """Push the peg (inserted to half depth) sideways against a wall with ``force`` N; measure penetration.

@@ -120,6 +120,7 @@ class GroupSummary:
 
     @property
     def success_rate(self) -> float:
+        """Fraction of the episodes that inserted, 0..1 (0 for an empty group)."""
         return self.successes / self.episodes if self.episodes else 0.0
 
 

@@ -15,6 +15,7 @@ back to the file form, so ``TreeNodeSpec.model_validate(node.model_dump())`` rou
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Any
 
 from pydantic import Field, PrivateAttr, model_serializer, model_validator
@@ -79,7 +80,7 @@ class TreeNodeSpec(StrictModel):
 
     __hash__ = None  # type: ignore[assignment]
 
-    def walk(self):
+    def walk(self) -> Iterator[TreeNodeSpec]:
         """Depth-first iteration over this node and its descendants."""
         yield self
         for c in self.children:

@@ -19,6 +19,7 @@ PathTuple = tuple[str | int, ...]
 
 
 def describe_kind(value: Any) -> str:
+    """What a raw YAML/XML value is, for messages: 'a mapping', 'a list', 'an integer', ..."""
     return {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean", int: "an integer",
             float: "a number", type(None): "null"}.get(type(value), type(value).__name__)
 
