@@ -60,7 +60,6 @@ __all__ = ["load_xml", "parse_xml", "load_xml_model", "MAX_INCLUDES"]
 
 MAX_INCLUDES = 32
 _ROOT_ATTRS = ("BTCPP_format", "main_tree_to_execute")
-_SUBTREE_FIXED = ("ID", "_autoremap")
 
 
 def _parser() -> etree.XMLParser:
