@@ -118,6 +118,8 @@ def load_trace(path: str | Path) -> Trace:
     except (OSError, ValueError) as exc:
         if isinstance(exc, TraceFormatError):
             raise
+        if "pickle" in str(exc):  # numpy's wording when the file is not an .npz/.npy at all
+            raise TraceFormatError(f"{path}: not a skillspec trace (not a NumPy .npz archive)") from None
         raise TraceFormatError(f"{path}: cannot read trace: {exc}") from None
     version = meta.get("format_version")
     if version != TRACE_FORMAT_VERSION:

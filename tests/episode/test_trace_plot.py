@@ -44,7 +44,7 @@ def test_bad_trace_files_give_format_errors(tmp_path):
         load_trace(tmp_path / "missing.npz")
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"not a zip")
-    with pytest.raises(TraceFormatError):
+    with pytest.raises(TraceFormatError, match="not a NumPy .npz archive"):
         load_trace(junk)
     np.savez(tmp_path / "other.npz", a=np.zeros(3))
     with pytest.raises(TraceFormatError, match="not a skillspec trace"):
