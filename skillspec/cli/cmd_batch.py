@@ -40,30 +40,47 @@ def batch(
         "runs/batch.jsonl"),
     workers: Annotated[int | None, typer.Option(min=1, help="Worker processes (default: CPU count).")] = None,
     t_max: Annotated[float | None, typer.Option("--t-max", min=0.001, help="Time limit per episode, s.")] = None,
+    param_samples: Annotated[int | None, typer.Option(
+        min=1, help="Random parameters: N episodes per skill and task; episode k uses parameter sample k "
+        "(the same for every skill) and seed k, instead of --seeds.")] = None,
+    param_spread: Annotated[float, typer.Option(
+        min=0.0, help="Std of the parameter samples as a fraction of each box width.")] = 0.1,
+    param_seed: Annotated[int, typer.Option(min=0, help="Seed of the parameter sampler.")] = 0,
 ) -> None:
     """Run every skill on every task for every seed; print success rate and mean times per group.
 
     Interrupt with Ctrl-C at any time: finished episodes are kept in --out and skipped on the next run.
     """
     from skillspec.compiler import load_skill
-    from skillspec.experiments.batch import EpisodeJob, run_batch, summarize
+    from skillspec.experiments.batch import EpisodeJob, run_batch, sampled_parameters, summarize
     from skillspec.spec.task import load_task
 
     params = parse_overrides(set_ or [])
     for path in [*skills, *task]:
         if not path.is_file():
             raise UsageError(f"{path}: no such file")
+    loaded = []
     for s in skills:  # fail on bad input before starting any worker
         skill = load_skill(s)
         if params:
             try:
-                skill.with_parameter_values(params)
+                skill = skill.with_parameter_values(params)
             except ValueError as exc:
                 raise UsageError(f"--set: {exc}") from None
+        loaded.append(skill)
     for t in task:
         load_task(t)
-    jobs = [EpisodeJob(str(s), str(t), seed, params, t_max)
-            for s in skills for t in task for seed in parse_seeds(seeds)]
+    if param_samples is None:
+        runs = [(seed, params) for seed in parse_seeds(seeds)]
+    else:
+        samples = sampled_parameters(loaded[0], param_samples, param_spread, param_seed)
+        for skill, path in zip(loaded[1:], skills[1:], strict=True):  # every skill must take them
+            try:
+                skill.with_parameter_values(samples[0])
+            except ValueError as exc:
+                raise UsageError(f"{path}: cannot take the parameters sampled from {skills[0]}: {exc}") from None
+        runs = [(k, {**params, **sample}) for k, sample in enumerate(samples)]
+    jobs = [EpisodeJob(str(s), str(t), seed, p, t_max) for s in skills for t in task for seed, p in runs]
 
     def progress(record: dict, done: int, total: int) -> None:
         job = record["job"]

@@ -25,7 +25,8 @@ class EpisodeJob:
     skill: str
     task: str
     seed: int
-    params: dict[str, float] = field(default_factory=dict)
+    params: dict[str, Any] = field(default_factory=dict)
+    """parameter values by name (floats, lists for vector parameters)"""
     t_max: float | None = None
     """time limit, s (None: the skill's failure.timeout)"""
 
@@ -34,6 +35,24 @@ class EpisodeJob:
         """Stable identity of the job, used to skip finished jobs when resuming."""
         text = json.dumps([self.skill, self.task, self.seed, sorted(self.params.items()), self.t_max])
         return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def sampled_parameters(skill: Any, n: int, spread: float, seed: int) -> list[dict[str, Any]]:
+    """``n`` parameter sets drawn around the skill's values, clipped to the box (paper Sec. III-A).
+
+    Args:
+        skill: the SkillSpec whose learnable parameters are sampled (overrides already applied).
+        n: number of samples.
+        spread: standard deviation as a fraction of each box width.
+        seed: seeds the sampler, so the same arguments give the same samples.
+    """
+    import numpy as np
+
+    from skillspec.learning.parameters import ParameterSpace
+
+    space = ParameterSpace.from_skill(skill)
+    rng = np.random.default_rng(seed)
+    return [space.parameter_values(space.sample(rng, spread)) for _ in range(n)]
 
 
 def run_job(job: EpisodeJob) -> dict[str, Any]:

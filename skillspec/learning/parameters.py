@@ -56,10 +56,10 @@ class ParameterSpace:
         """Project ``x`` into the box."""
         return np.clip(np.asarray(x, dtype=float), self.lower, self.upper)
 
-    def with_vector(self, x: np.ndarray) -> SkillSpec:
-        """A validated copy of the skill with the learnable values replaced by ``x``.
+    def parameter_values(self, x: np.ndarray) -> dict[str, float | list[float]]:
+        """``{parameter name: value}`` for ``x`` (vector parameters as lists), as ``with_parameter_values`` takes.
 
-        Raises ValueError if ``x`` has the wrong length or leaves the box (use :meth:`clip` first).
+        Raises ValueError if ``x`` has the wrong length.
         """
         x = np.asarray(x, dtype=float)
         if x.shape != (self.dim,):
@@ -72,4 +72,20 @@ class ParameterSpace:
                 current = values.setdefault(name, list(self.skill.parameters[name].values()))
                 assert isinstance(current, list)
                 current[i] = float(v)
-        return self.skill.with_parameter_values(values)
+        return values
+
+    def with_vector(self, x: np.ndarray) -> SkillSpec:
+        """A validated copy of the skill with the learnable values replaced by ``x``.
+
+        Raises ValueError if ``x`` has the wrong length or leaves the box (use :meth:`clip` first).
+        """
+        return self.skill.with_parameter_values(self.parameter_values(x))
+
+    def sample(self, rng: np.random.Generator, spread: float) -> np.ndarray:
+        """A Gaussian sample around the current values, clipped to the box (paper Eq. 10).
+
+        Args:
+            rng: random generator (seed it for reproducible samples).
+            spread: standard deviation as a fraction of each box width (e.g. 0.1).
+        """
+        return self.clip(self.to_vector() + spread * (self.upper - self.lower) * rng.standard_normal(self.dim))

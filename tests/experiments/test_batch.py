@@ -55,3 +55,25 @@ def test_cli_batch_rejects_bad_input_before_running(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert json.loads((tmp_path / "y.jsonl").read_text())["outcome"] == "timeout"
+
+
+def test_sampled_parameters_are_seeded_and_paired_across_skills(tmp_path):
+    from skillspec.compiler import load_skill
+    from skillspec.experiments.batch import sampled_parameters
+
+    skill = load_skill(BT)
+    a, b = sampled_parameters(skill, 3, 0.1, seed=5), sampled_parameters(skill, 3, 0.1, seed=5)
+    assert a == b and len({tuple(sorted(s.items())) for s in a}) == 3
+    out = tmp_path / "p.jsonl"
+    fsm = str(ROOT / "skills" / "insertion_fsm.yaml")
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "batch", BT, fsm, "--task", TASK_A,
+                           "--param-samples", "2", "--param-seed", "5", "--t-max", "0.05", "--out", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    records = load_results(out)
+    assert len(records) == 4
+    by_seed = {}
+    for r in records:
+        by_seed.setdefault(r["job"]["seed"], []).append(r["parameters"])
+    for k, (p_bt, p_fsm) in by_seed.items():
+        assert p_bt == p_fsm == pytest.approx(a[k])  # the same sample for both skills, seed k

@@ -45,3 +45,16 @@ def test_round_trip_and_vectors() -> None:
     with pytest.raises(ValueError, match="expected a vector of 4"):
         space.with_vector(np.zeros(3))
     assert space.clip(np.array([0, 9, -1, 2])).tolist() == [100, 5, 0, 2]
+
+
+def test_samples_are_seeded_inside_the_box_and_apply_to_the_skill() -> None:
+    space = ParameterSpace.from_skill(load_skill(ROOT / "skills" / "insertion_bt.yaml"))
+    a = space.sample(np.random.default_rng(7), spread=0.5)
+    b = space.sample(np.random.default_rng(7), spread=0.5)
+    np.testing.assert_array_equal(a, b)
+    assert np.all(a >= space.lower) and np.all(a <= space.upper)
+    assert np.any(a == space.upper) or np.any(a == space.lower)  # a wide spread hits the box: clipped
+    values = space.parameter_values(a)
+    assert set(values) == {n for n, _ in space.slots}
+    np.testing.assert_array_equal(space.to_vector(space.with_vector(a)), a)
+    assert np.all(space.sample(np.random.default_rng(1), spread=0.0) == space.to_vector())
