@@ -155,7 +155,8 @@ class SkillContext:
         """Mark the end of pre-insertion (contact established) and start the estimator there."""
         if self.insertion_start is None:
             self.insertion_start = self.time
-            self.estimator.reset(self.depth, t0=self.time)
+            # x_z0 is this tick's sample; the estimator's first update is the next tick's
+            self.estimator.reset(self.depth, t0=self.time + self.dt)
 
     @property
     def insertion_time(self) -> float:
