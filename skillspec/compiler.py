@@ -126,7 +126,7 @@ class _Compiler:
         return SimpleStatefulActionNode(on_start, on_running, on_halted, name or ref, args, self.bb, manifest)
 
     def node(self, spec: TreeNodeSpec) -> TreeNode:
-        if self.checker._leaf_kind(spec.type) is not None:
+        if self.checker.leaf_kind(spec.type) is not None:
             return self.leaf(spec.type, spec.ports, spec.name)
         if spec.type == "SubTree":
             return self.subtree(spec)

@@ -39,12 +39,12 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
 def _resolve_target(target: Path, task: Path | None, seed: int | None,
                     overrides: dict[str, Any]) -> tuple[Any, Path, int]:
     """Skill (with overrides applied), task path and seed from a run config or a skill file + --task."""
-    from skillspec.cli.cmd_spec import _detect_kind
+    from skillspec.cli.cmd_spec import detect_file_kind
     from skillspec.compiler import load_run, load_skill
 
     if not target.is_file():
         raise UsageError(f"{target}: no such file")
-    if _detect_kind(target) == "run":
+    if detect_file_kind(target) == "run":
         run, skill = load_run(target)
         task_path = task or Path(run.task)
         seed = run.seed if seed is None else seed

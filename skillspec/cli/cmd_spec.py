@@ -18,7 +18,7 @@ FileKind = str  # "skill" | "run" | "task"
 _TOP_KEY = re.compile(r"^([A-Za-z_][\w-]*)\s*:", re.MULTILINE)
 
 
-def _detect_kind(path: Path) -> FileKind:
+def detect_file_kind(path: Path) -> FileKind:
     """Guess a YAML file's kind from its top-level keys (skills are the default).
 
     A cheap textual scan: the real loader parses the file and reports any problem with it.
@@ -94,7 +94,7 @@ def validate(
         raise typer.BadParameter("expected auto, skill, run or task", param_hint="--kind")
     results = []
     for path in files:
-        k = _detect_kind(path) if kind == "auto" else kind
+        k = detect_file_kind(path) if kind == "auto" else kind
         try:
             info = {**_validate_one(path, k), "valid": True, "errors": []}
         except SpecErrors as exc:
@@ -133,7 +133,7 @@ def _tree_lines(skill: Any, checker: Any) -> list[tuple[int, str, str, str]]:
     out: list[tuple[int, str, str, str]] = []
 
     def visit(node: Any, level: int) -> None:
-        kind = checker._leaf_kind(node.type)
+        kind = checker.leaf_kind(node.type)
         if kind is not None:
             leaf = checker.leaf(node.type, node.ports)
             label = node.type if leaf.type_id == node.type else f"{node.type} ({leaf.type_id})"

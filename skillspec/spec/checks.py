@@ -107,7 +107,8 @@ class SkillChecker:
             self._cache[ref] = result
         return result
 
-    def _leaf_kind(self, ref: str) -> str | None:
+    def leaf_kind(self, ref: str) -> str | None:
+        """``"action"`` or ``"condition"`` if ``ref`` names an instance or a leaf type, else None."""
         found = self.skill.instance(ref)
         if found is not None:
             return found[0]
@@ -118,7 +119,7 @@ class SkillChecker:
         return [*self.skill.primitives, *self.skill.conditions, *self.leaf_types, *self.manifests]
 
     def _expect_leaf(self, ref: str, want: str, path: PathTuple, what: str) -> None:
-        kind = self._leaf_kind(ref)
+        kind = self.leaf_kind(ref)
         if kind is None:
             if want == "condition":
                 pool = [*self.skill.conditions, *(t for t, v in self.leaf_types.items() if v.kind == want)]
@@ -171,9 +172,9 @@ class SkillChecker:
             names[node.name] = path
         t = node.type
         n = len(node.children)
-        if self._leaf_kind(t) is not None:
+        if self.leaf_kind(t) is not None:
             if n:
-                self.issues.append(Issue(path, f"'{t}' is a leaf ({self._leaf_kind(t)}) and takes no children, "
+                self.issues.append(Issue(path, f"'{t}' is a leaf ({self.leaf_kind(t)}) and takes no children, "
                                          f"got {n}", key=True))
             self.leaf(t, node.ports, path)
             return
