@@ -51,6 +51,7 @@ def batch(
 
     Interrupt with Ctrl-C at any time: finished episodes are kept in --out and skipped on the next run.
     """
+    from skillspec.cli.cmd_spec import detect_file_kind
     from skillspec.compiler import load_skill
     from skillspec.experiments.batch import EpisodeJob, run_batch, sampled_parameters, summarize
     from skillspec.spec.task import load_task
@@ -62,6 +63,9 @@ def batch(
     loaded = []
     for s in skills:  # fail on bad input before starting any worker
         skill = load_skill(s)
+        if skill.kind == "abstract":
+            raise UsageError(f"{s} is an abstract skill (shared definitions, no tree or fsm): run a skill "
+                             "that extends it")
         if params:
             try:
                 skill = skill.with_parameter_values(params)
@@ -69,6 +73,8 @@ def batch(
                 raise UsageError(f"--set: {exc}") from None
         loaded.append(skill)
     for t in task:
+        if detect_file_kind(t) != "task":
+            raise UsageError(f"{t} is not a task file (a task declares 'peg' and 'hole')")
         load_task(t)
     if param_samples is None:
         runs = [(seed, params) for seed in parse_seeds(seeds)]

@@ -44,7 +44,10 @@ def _resolve_target(target: Path, task: Path | None, seed: int | None,
 
     if not target.is_file():
         raise UsageError(f"{target}: no such file")
-    if detect_file_kind(target) == "run":
+    kind = detect_file_kind(target)
+    if kind == "task":
+        raise UsageError(f"{target} is a task file: run a skill file with --task {target}, or a run config")
+    if kind == "run":
         run, skill = load_run(target)
         task_path = task or Path(run.task)
         seed = run.seed if seed is None else seed
@@ -54,6 +57,9 @@ def _resolve_target(target: Path, task: Path | None, seed: int | None,
                              "(or pass a run config that names both)")
         skill = load_skill(target)
         task_path, seed = task, 0 if seed is None else seed
+    if skill.kind == "abstract":
+        raise UsageError(f"{skill.name} is an abstract skill (shared definitions, no tree or fsm): run a "
+                         "skill that extends it")
     if overrides:
         try:
             skill = skill.with_parameter_values(overrides)
@@ -61,6 +67,8 @@ def _resolve_target(target: Path, task: Path | None, seed: int | None,
             raise SpecErrors([SpecError("--set", 0, 0, "set", str(exc))]) from None
     if not task_path.is_file():
         raise UsageError(f"{task_path}: no such task file")
+    if detect_file_kind(task_path) != "task":
+        raise UsageError(f"{task_path} is not a task file (a task declares 'peg' and 'hole')")
     return skill, task_path, seed
 
 
@@ -112,7 +120,7 @@ def _write_outputs(result: Any, out: Path, plot: bool) -> list[Path]:
 def run(
     target: Annotated[Path, typer.Argument(help="Run config (skill + task + seed) or a skill file.")],
     task: Annotated[Path | None, typer.Option(help="Task file (required with a skill file).")] = None,
-    seed: Annotated[int | None, typer.Option(help="Episode seed (default: the run config's, else 0).")] = None,
+    seed: Annotated[int | None, typer.Option(min=0, help="Episode seed (default: the run config's, else 0).")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help="Override a parameter: name=value.")] = None,
     out: Annotated[Path | None, typer.Option(help="Output directory (default runs/<skill>_<task>_seed<S>).")] = None,
     no_plot: Annotated[bool, typer.Option("--no-plot", help="Skip the PNG figure.")] = False,
@@ -172,7 +180,8 @@ def plot(
 def compare(
     targets: Annotated[list[Path], typer.Argument(help="Two or more run configs, skill files or trace.npz files.")],
     task: Annotated[Path | None, typer.Option(help="Task file for skill-file targets.")] = None,
-    seed: Annotated[int | None, typer.Option(help="Seed for every run (default: each run config's, else 0).")] = None,
+    seed: Annotated[int | None, typer.Option(min=0, help="Seed for every run (default: each run config's, "
+                                             "else 0).")] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help="Override a parameter in every run: name=value.")] = None,
     output: Annotated[Path, typer.Option("-o", "--output", help="PNG to write.")] = Path("runs/compare.png"),
 ) -> None:

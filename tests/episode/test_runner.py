@@ -131,6 +131,12 @@ def test_cli_run_writes_trace_plot_and_result(tmp_path):
     (["run", "missing.yaml"], "no such file"),
     (["plot", "missing.npz"], "no such file"),
     (["run", "skills/runs/bt_object_a.yaml", "--viewer"], "display"),
+    (["run", "skills/tasks/object_a.yaml"], "is a task file"),
+    (["run", "skills/insertion_common.yaml", "--task", "skills/tasks/object_a.yaml"], "abstract skill"),
+    (["run", "skills/insertion_bt.yaml", "--task", "skills/insertion_fsm.yaml"], "not a task file"),
+    (["compare", "skills/runs/bt_object_a.yaml"], "at least two"),
+    (["batch", "skills/insertion_bt.yaml", "--task", "skills/insertion_fsm.yaml"], "not a task file"),
+    (["batch", "skills/insertion_common.yaml", "--task", "skills/tasks/object_a.yaml"], "abstract skill"),
 ])
 def test_cli_bad_input_is_a_clear_error(args, message):
     proc = subprocess.run([sys.executable, "-m", "skillspec.cli", *args], capture_output=True, text=True,
