@@ -12,7 +12,8 @@ import json
 import os
 import statistics
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from contextlib import nullcontext
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -78,11 +79,14 @@ def load_results(path: Path) -> list[dict[str, Any]]:
 
 
 def run_batch(jobs: Sequence[EpisodeJob], results_path: Path, workers: int | None = None,
-              on_result: Callable[[dict[str, Any], int, int], None] | None = None) -> list[dict[str, Any]]:
+              on_result: Callable[[dict[str, Any], int, int], None] | None = None,
+              executor: Executor | None = None) -> list[dict[str, Any]]:
     """Run the jobs not yet in ``results_path`` on ``workers`` processes (default: CPU count).
 
     Each record is appended and flushed as soon as its episode ends. ``on_result(record, done, total)``
     reports progress. On KeyboardInterrupt pending jobs are cancelled and finished ones stay saved.
+    ``executor``: an open pool to use (and leave open) instead of starting one of ``workers`` processes;
+    a caller running many small batches (the tuner, one per update) keeps its warm worker processes.
 
     Returns:
         All records for ``jobs`` (earlier and new), in job order.
@@ -94,7 +98,8 @@ def run_batch(jobs: Sequence[EpisodeJob], results_path: Path, workers: int | Non
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     if todo:
         _end_with_newline(results_path)
-        with results_path.open("a", encoding="utf-8") as out, ProcessPoolExecutor(workers) as pool:
+        with results_path.open("a", encoding="utf-8") as out, \
+                (nullcontext(executor) if executor else ProcessPoolExecutor(workers)) as pool:
             pending: set[Future] = {pool.submit(run_job, j) for j in todo}
             try:
                 while pending:

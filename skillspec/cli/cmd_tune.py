@@ -1,0 +1,70 @@
+"""``skillspec tune``: PI^BB on the skill's learnable parameters, one progress line per episode, resumable."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from skillspec.cli.output import UsageError, console
+
+
+def tune(
+    skill: Annotated[Path, typer.Argument(help="Skill file whose learnable parameters are tuned.")],
+    task: Annotated[Path, typer.Option(help="Task file the episodes run on.")],
+    updates: Annotated[int, typer.Option(min=0, help="Number of PI^BB updates (a resumed run continues to it).")] = 10,
+    samples: Annotated[int, typer.Option(min=2, help="K: rollouts per update.")] = 8,
+    sigma: Annotated[float, typer.Option(min=0.0, help="Initial std as a fraction of each box width.")] = 0.1,
+    seed: Annotated[int, typer.Option(min=0, help="Seeds the optimiser and every episode.")] = 0,
+    workers: Annotated[int | None, typer.Option(min=1, help="Worker processes (default: CPU count).")] = None,
+    out: Annotated[Path, typer.Option(help="Checkpoint directory; an existing run there is resumed.")] = Path(
+        "runs/tune"),
+    t_max: Annotated[float | None, typer.Option("--t-max", min=0.001, help="Time limit per episode, s.")] = None,
+    min_sigma: Annotated[float, typer.Option(
+        min=0.0, help="Floor on each std as a fraction of its box width (avoids premature collapse).")] = 0.01,
+) -> None:
+    """Tune the skill with PI^BB (paper Eq. 10-16); print a line per episode and per update.
+
+    Writes checkpoint.json, rollouts.jsonl, episodes.jsonl and best.yaml (a run config) into --out.
+    Interrupt with Ctrl-C at any time and run the same command again to continue.
+    """
+    from skillspec.learning.tuner import TuneError, UpdateSummary
+    from skillspec.learning.tuner import tune as run_tuner
+
+    for path in (skill, task):
+        if not path.is_file():
+            raise UsageError(f"{path}: no such file")
+    if sigma <= 0:
+        raise UsageError("--sigma must be > 0")
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: not a directory")
+
+    def on_rollout(update: int, label: str, record: dict[str, Any]) -> None:
+        console.print(f"  update {update} {label}: {record['outcome']} in {record['t_exe']:.2f} s, "
+                      f"cost {record['cost']:.4f}", markup=False)
+
+    def on_update(u: UpdateSummary) -> None:
+        line = f"update {u.update}: mean cost {u.mean_cost:.4f} ({'success' if u.mean_success else 'failure'})"
+        if u.rollout_cost_best is not None and u.success_rate is not None:
+            line += (f", rollouts mean {u.rollout_cost_mean:.4f} best {u.rollout_cost_best:.4f}, "
+                     f"success {100 * u.success_rate:.0f} %")
+        console.print(line + f", sigma {u.sigma_fraction:.3f} of box", markup=False)
+
+    try:
+        result = run_tuner(skill, task, updates, samples, sigma, seed, workers, out, t_max=t_max,
+                           min_sigma_fraction=min_sigma, on_rollout=on_rollout, on_update=on_update)
+    except TuneError as exc:  # includes a checkpoint made with other settings
+        raise UsageError(str(exc)) from None
+    except KeyboardInterrupt:
+        console.print(f"interrupted: finished episodes are saved in {out}; resume with the same --out "
+                      "(and the same settings)", markup=False)
+        raise typer.Exit(130) from None
+    best = result.best
+    console.print(f"best: cost {best['cost']:.4f} ({best['outcome']}), update {best['update']} {best['kind']}; "
+                  f"run config {out / 'best.yaml'}", markup=False)
+
+
+def register(app: typer.Typer) -> None:
+    """Add tune to the app."""
+    app.command()(tune)

@@ -1,0 +1,256 @@
+"""Tune a skill's learnable parameters with PI^BB on real episodes, resumable (paper Sec. II-D).
+
+Each update asks the optimiser for K parameter vectors, runs them as episodes on worker processes
+(:func:`skillspec.experiments.batch.run_batch`), tells it the costs (Eq. 11), and evaluates the
+distribution mean once for the learning curve (dmpbbo's convention). Files in the checkpoint directory:
+
+- ``episodes.jsonl``: every finished episode, appended as it ends (run_batch's resume file). Because the
+  optimiser is deterministic, a resumed update asks for the same vectors and episode seeds again, so the
+  episodes of a partly done update are found here by job key and not re-run.
+- ``checkpoint.json``: settings, optimiser state (with its RNG), learning curve, best rollout; rewritten
+  atomically after every update. ``updates_done`` in it is the commit point.
+- ``rollouts.jsonl``: every rollout of the committed updates (samples and mean evaluations), rewritten
+  atomically together with the checkpoint.
+- ``best.yaml``: a run config (``skill``, ``task``, ``seed``, ``set:``) of the lowest-cost episode;
+  ``skillspec run DIR/best.yaml`` replays it.
+
+Format details: docs/tuning.md.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from skillspec.experiments.batch import EpisodeJob, load_results, run_batch
+from skillspec.learning.parameters import ParameterSpace
+from skillspec.learning.pibb import PIBB
+
+CHECKPOINT_VERSION = 1
+CHECKPOINT, ROLLOUTS, EPISODES, BEST = "checkpoint.json", "rollouts.jsonl", "episodes.jsonl", "best.yaml"
+
+
+class TuneError(ValueError):
+    """Bad input to :func:`tune` (a message for the user, not a bug)."""
+
+
+class CheckpointMismatch(TuneError):
+    """The checkpoint directory holds a run with other settings (or another parameter space)."""
+
+
+@dataclass(frozen=True)
+class UpdateSummary:
+    """One point of the learning curve. Costs are Eq. 11 (dimensionless; successes <= 1).
+
+    ``mean_cost`` is the episode of the distribution mean *before* update ``update``; the last point of a
+    run (``update == updates``) has only that evaluation, so its rollout fields are None.
+    """
+
+    update: int
+    mean_cost: float
+    mean_success: bool
+    rollout_cost_mean: float | None
+    rollout_cost_best: float | None
+    success_rate: float | None
+    """fraction of this update's K rollouts that inserted, 0..1"""
+    sigma_fraction: float
+    """mean over dimensions of the sampling std divided by the box width"""
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """What :func:`tune` returns; ``best`` is the lowest-cost rollout (a ``rollouts.jsonl`` row)."""
+
+    curve: list[UpdateSummary]
+    best: dict[str, Any]
+    final_mean: np.ndarray
+    out_dir: Path
+
+    @property
+    def best_params(self) -> dict[str, Any]:
+        """Parameter values of the best rollout, by name (vector parameters as lists)."""
+        return self.best["job"]["params"]
+
+
+RolloutCallback = Callable[[int, str, dict[str, Any]], None]
+"""``on_rollout(update, label, episode record)``; label is ``"mean"`` or ``"sample k"``."""
+
+
+def episode_seed(seed: int, update: int, slot: int) -> int:
+    """Episode seed of one rollout, derived from (run seed, update, slot); slot 0 = mean, k + 1 = sample k.
+
+    SeedSequence mixes the three numbers, so neighbouring runs or updates get unrelated hole poses.
+    """
+    return int(np.random.SeedSequence([seed, update, slot]).generate_state(1)[0])
+
+
+def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples: int = 8,
+         sigma_fraction: float = 0.1, seed: int = 0, workers: int | None = None,
+         checkpoint_dir: str | Path = "runs/tune", *, t_max: float | None = None, c: float = 10.0,
+         gamma: float = 0.9, min_sigma_fraction: float = 0.01,
+         on_rollout: RolloutCallback | None = None,
+         on_update: Callable[[UpdateSummary], None] | None = None) -> TuneResult:
+    """Run PI^BB for ``updates`` updates of ``n_samples`` episodes each; resume from ``checkpoint_dir``.
+
+    Args:
+        skill_path, task_path: skill and task files.
+        updates: total number of updates wanted (a resumed run continues up to it).
+        n_samples: K, rollouts per update (>= 2).
+        sigma_fraction: initial std of every parameter as a fraction of its box width.
+        seed: seeds the optimiser and, through :func:`episode_seed`, every episode.
+        workers: worker processes (default: CPU count).
+        checkpoint_dir: where the files listed in the module docstring go.
+        t_max: episode time limit, s (None: the skill's failure.timeout); also t_max of Eq. 11.
+        c, gamma: PI^BB eliteness (Eq. 13) and covariance decay (Eq. 16); the paper uses 10 and 0.9.
+        min_sigma_fraction: floor on each std as a fraction of its box width (see :class:`PIBB`).
+        on_rollout: progress callback per episode run now (episodes reused from the directory are silent).
+        on_update: called with each update's :class:`UpdateSummary`, and with the final mean's.
+
+    Raises:
+        SpecErrors: the skill or task file is invalid (before any episode runs).
+        CheckpointMismatch: ``checkpoint_dir`` holds a run with different settings.
+        TuneError: bad numbers (updates < 0, n_samples < 2, ...), no learnable parameters.
+        KeyboardInterrupt: propagated after finished episodes are saved; call again to resume.
+    """
+    from skillspec.compiler import load_skill
+    from skillspec.spec.task import load_task
+
+    if updates < 0 or n_samples < 2:
+        raise TuneError(f"need updates >= 0 and n_samples >= 2, got {updates} and {n_samples}")
+    if not sigma_fraction > 0 or min_sigma_fraction < 0:
+        raise TuneError("sigma_fraction must be > 0 and min_sigma_fraction >= 0")
+    skill_file, task_file = str(Path(skill_path).resolve()), str(Path(task_path).resolve())
+    space = ParameterSpace.from_skill(load_skill(skill_file))
+    load_task(task_file)  # fail on a bad task before starting workers
+    if space.dim == 0:
+        raise TuneError(f"{skill_path}: the skill has no learnable parameters")
+    width = space.upper - space.lower
+    config = {"skill": skill_file, "task": task_file, "n_samples": n_samples, "sigma_fraction": sigma_fraction,
+              "seed": seed, "t_max": t_max, "c": c, "gamma": gamma, "min_sigma_fraction": min_sigma_fraction,
+              "names": list(space.names), "lower": space.lower.tolist(), "upper": space.upper.tolist()}
+    out = Path(checkpoint_dir)
+    out.mkdir(parents=True, exist_ok=True)
+
+    saved = _read_checkpoint(out / CHECKPOINT)
+    if saved is not None:
+        if saved["config"] != json.loads(json.dumps(config)):
+            diff = sorted(k for k in config if saved["config"].get(k) != json.loads(json.dumps(config[k])))
+            raise CheckpointMismatch(f"{out}: holds a run with other settings ({', '.join(diff)}); "
+                                     "use another directory or the same settings")
+        opt = PIBB.from_state_dict(saved["optimizer"])
+        done = int(saved["updates_done"])
+        rollouts = [r for r in load_results(out / ROLLOUTS) if r["update"] < done]
+        curve = [UpdateSummary(**u) for u in saved["curve"] if u["update"] < done]
+    else:
+        opt = PIBB(space.to_vector(), sigma_fraction * width, space.lower, space.upper, n_samples=n_samples,
+                   c=c, gamma=gamma, seed=seed, min_sigma=min_sigma_fraction * width)
+        done, rollouts, curve = 0, [], []
+
+    def job(vector: np.ndarray, update: int, slot: int) -> EpisodeJob:
+        return EpisodeJob(skill_file, task_file, episode_seed(seed, update, slot),
+                          space.parameter_values(vector), t_max)
+
+    def evaluate(update: int, labelled: list[tuple[str, int | None, np.ndarray]],
+                 pool: ProcessPoolExecutor) -> list[dict[str, Any]]:
+        jobs = [job(x, update, 0 if k is None else k + 1) for _, k, x in labelled]
+        labels = {j.key: name for j, (name, _, _) in zip(jobs, labelled, strict=True)}
+        records = run_batch(jobs, out / EPISODES, executor=pool, on_result=None if on_rollout is None else
+                            lambda r, _d, _n: on_rollout(update, labels[r["key"]], r))
+        return [{"update": update, "kind": name.split()[0], "k": k, "x": x.tolist(), **r}
+                for (name, k, x), r in zip(labelled, records, strict=True)]
+
+    n_workers = max(1, min(workers or os.cpu_count() or 1, n_samples + 1))
+    with ProcessPoolExecutor(n_workers, initializer=_ignore_sigint) as pool:
+        for update in range(done, updates):
+            samples = opt.ask()
+            rows = evaluate(update, [("mean", None, opt.mean.copy()),
+                                     *((f"sample {k}", k, x) for k, x in enumerate(samples))], pool)
+            mean_row, sample_rows = rows[0], rows[1:]
+            summary = _summary(update, mean_row, sample_rows, opt.sigma / width)
+            opt.tell(samples, [r["cost"] for r in sample_rows])
+            rollouts.extend(rows)
+            curve.append(summary)
+            _commit(out, config, opt, update + 1, curve, rollouts, final=None)
+            if on_update is not None:
+                on_update(summary)
+        # the mean after the last update: a longer resumed run evaluates the same job first, and reuses it
+        n_done = max(done, updates)
+        (final_row,) = evaluate(n_done, [("mean", None, opt.mean.copy())], pool)
+    final = _summary(n_done, final_row, [], opt.sigma / width)
+    _commit(out, config, opt, n_done, curve, rollouts, final=final_row)
+    if on_update is not None:
+        on_update(final)
+    best = min([*rollouts, final_row], key=lambda r: r["cost"])
+    _atomic_write(out / BEST, _best_yaml(best, out))
+    return TuneResult([*curve, final], best, opt.mean.copy(), out)
+
+
+def _ignore_sigint() -> None:
+    """Worker initialiser: Ctrl-C reaches the whole process group, but only the main process should react
+    (it cancels what has not started; running episodes finish, and idle workers exit without a traceback)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _summary(update: int, mean_row: dict[str, Any], sample_rows: list[dict[str, Any]],
+             sigma_fraction: np.ndarray) -> UpdateSummary:
+    costs = [r["cost"] for r in sample_rows]
+    return UpdateSummary(
+        update, float(mean_row["cost"]), bool(mean_row["success"]),
+        float(np.mean(costs)) if costs else None, float(min(costs)) if costs else None,
+        sum(bool(r["success"]) for r in sample_rows) / len(sample_rows) if sample_rows else None,
+        float(np.mean(sigma_fraction)))
+
+
+def _commit(out: Path, config: dict[str, Any], opt: PIBB, updates_done: int, curve: list[UpdateSummary],
+            rollouts: list[dict[str, Any]], final: dict[str, Any] | None) -> None:
+    """Rollouts first, then the checkpoint (the commit point): a kill in between leaves extra rows,
+    which a resume drops because their update is >= updates_done."""
+    _atomic_write(out / ROLLOUTS, "".join(json.dumps(r) + "\n" for r in rollouts))
+    state = {"version": CHECKPOINT_VERSION, "config": config, "updates_done": updates_done,
+             "optimizer": opt.state_dict(), "curve": [asdict(u) for u in curve], "final": final}
+    _atomic_write(out / CHECKPOINT, json.dumps(state, indent=1) + "\n")
+
+
+def _read_checkpoint(path: Path) -> dict[str, Any] | None:
+    if not path.is_file():
+        return None
+    try:
+        state = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise CheckpointMismatch(f"{path}: not a tuner checkpoint ({exc})") from None
+    if not isinstance(state, dict) or state.get("version") != CHECKPOINT_VERSION:
+        raise CheckpointMismatch(f"{path}: not a version-{CHECKPOINT_VERSION} tuner checkpoint")
+    return state
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    """Write to a temporary file next to ``path``, then rename: readers see the old or the new file."""
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", encoding="utf-8") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def _best_yaml(best: dict[str, Any], out: Path) -> str:
+    """A run config replaying the best rollout; paths relative to the file, values as YAML flow (JSON)."""
+    job = best["job"]
+    where = "distribution mean" if best["kind"] == "mean" else f"sample {best['k']}"
+    lines = [f"# best rollout of skillspec tune: cost {best['cost']:.4f} ({best['outcome']}), "
+             f"update {best['update']}, {where}",
+             f"skill: {json.dumps(os.path.relpath(job['skill'], out.resolve()))}",
+             f"task: {json.dumps(os.path.relpath(job['task'], out.resolve()))}",
+             f"seed: {job['seed']}", "set:"]
+    lines += [f"  {name}: {json.dumps(value)}" for name, value in job["params"].items()]
+    if job["t_max"] is not None:  # run configs have no time limit field: say how to replay it
+        lines.insert(1, f"# episodes ran with t_max {job['t_max']} s: replay with skillspec run FILE --t-max {job['t_max']}")
+    return "\n".join(lines) + "\n"

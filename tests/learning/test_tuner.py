@@ -1,0 +1,122 @@
+"""The PI^BB tuner on the real insertion skill (Object B, tiny settings): checkpoints, learning curve,
+exact resume after an interruption, and the ``skillspec tune`` command."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from skillspec.learning.tuner import CheckpointMismatch, episode_seed, tune
+
+ROOT = Path(__file__).resolve().parents[2]
+BT = ROOT / "skills" / "insertion_bt.yaml"
+TASK_B = ROOT / "skills" / "tasks" / "object_b.yaml"
+SETTINGS = {"n_samples": 2, "sigma_fraction": 0.1, "seed": 4, "workers": 2, "t_max": 0.15}
+
+pytestmark = pytest.mark.sim
+
+
+def rows(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+class Interrupt:
+    """on_rollout callback that records (update, label) and presses Ctrl-C after ``after`` episodes."""
+
+    def __init__(self, after: int | None = None) -> None:
+        self.after, self.seen = after, []
+
+    def __call__(self, update: int, label: str, record: dict) -> None:
+        self.seen.append((update, label))
+        if self.after is not None and len(self.seen) >= self.after:
+            raise KeyboardInterrupt
+
+
+def test_checkpoints_curve_and_exact_resume_after_interruption(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    first = Interrupt()
+    r1 = tune(BT, TASK_B, 1, checkpoint_dir=a, on_rollout=first, **SETTINGS)
+    assert sorted(first.seen) == [(0, "mean"), (0, "sample 0"), (0, "sample 1"), (1, "mean")]
+    ckpt = json.loads((a / "checkpoint.json").read_text())
+    assert ckpt["updates_done"] == 1 and ckpt["optimizer"]["updates"] == 1
+    assert [u["update"] for u in ckpt["curve"]] == [0]
+    assert [(r["update"], r["kind"], r["k"]) for r in rows(a / "rollouts.jsonl")] == [
+        (0, "mean", None), (0, "sample", 0), (0, "sample", 1)]
+    assert not list(a.glob("*.tmp"))
+    # learning curve: the mean before each update, plus the mean after the last one
+    assert [u.update for u in r1.curve] == [0, 1] and r1.curve[0].success_rate == 0.0
+    assert r1.curve[1].rollout_cost_mean is None and r1.curve[1].sigma_fraction < 0.1
+    assert all(u.mean_cost > 1.0 for u in r1.curve)  # 0.15 s is too short to insert: failures cost > 1
+    update0 = rows(a / "rollouts.jsonl")
+
+    # ask for 2 updates; Ctrl-C after the first new episode of update 1
+    with pytest.raises(KeyboardInterrupt):
+        tune(BT, TASK_B, 2, checkpoint_dir=a, on_rollout=Interrupt(after=1), **SETTINGS)
+    assert json.loads((a / "checkpoint.json").read_text())["updates_done"] == 1
+    resumed = Interrupt()
+    r2 = tune(BT, TASK_B, 2, checkpoint_dir=a, on_rollout=resumed, **SETTINGS)
+    # update 1's mean (evaluated as the final mean above) and the interrupted run's episode are reused
+    assert len(resumed.seen) == 2 and (2, "mean") in resumed.seen and (1, "mean") not in resumed.seen
+    assert rows(a / "rollouts.jsonl")[:3] == update0
+
+    straight = tune(BT, TASK_B, 2, checkpoint_dir=b, **SETTINGS)
+    assert straight.curve == r2.curve
+    ckpt_a, ckpt_b = (json.loads((d / "checkpoint.json").read_text()) for d in (a, b))
+    assert ckpt_a["optimizer"] == ckpt_b["optimizer"] and ckpt_a["curve"] == ckpt_b["curve"]
+    assert rows(a / "rollouts.jsonl") == rows(b / "rollouts.jsonl")
+    assert {r["job"]["seed"] for r in rows(b / "rollouts.jsonl") if r["update"] == 1} == {
+        episode_seed(4, 1, slot) for slot in (0, 1, 2)}
+
+    with pytest.raises(CheckpointMismatch, match="n_samples"):
+        tune(BT, TASK_B, 2, checkpoint_dir=a, **{**SETTINGS, "n_samples": 3})
+
+
+def test_best_yaml_is_a_run_config_of_the_best_rollout(tmp_path):
+    from skillspec.compiler import load_run
+
+    result = tune(BT, TASK_B, 1, checkpoint_dir=tmp_path, **SETTINGS)
+    all_rows = rows(tmp_path / "rollouts.jsonl")
+    assert result.best["cost"] <= min(r["cost"] for r in all_rows)
+    run, skill = load_run(tmp_path / "best.yaml")
+    assert Path(run.skill) == BT and Path(run.task) == TASK_B and run.seed == result.best["job"]["seed"]
+    assert {k: skill.parameters[k].value for k in result.best_params} == result.best_params
+
+
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "skillspec.cli", "tune", str(BT), "--task", str(TASK_B), *args]
+
+
+def test_cli_tune_progress_bad_input_and_ctrl_c(tmp_path):
+    out = tmp_path / "t"
+    base = ["--samples", "2", "--sigma", "0.1", "--seed", "1", "--workers", "2", "--out", str(out)]
+    proc = subprocess.run(_cli("--updates", "1", "--t-max", "0.1", *base), capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.count("  update 0 ") == 3 and "update 0: mean cost" in proc.stdout
+    assert "success 0 %" in proc.stdout and "best.yaml" in proc.stdout
+
+    bad = subprocess.run(_cli("--updates", "1", "--t-max", "0.1", *base[:-1], str(tmp_path / "other"),
+                              "--task", str(tmp_path / "missing.yaml")), capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 1 and "no such file" in bad.stderr and "Traceback" not in bad.stderr
+    other = subprocess.run(_cli("--updates", "1", "--t-max", "0.2", *base), capture_output=True, text=True,
+                           timeout=60)
+    assert other.returncode == 1 and "other settings (t_max)" in other.stderr and "Traceback" not in other.stderr
+
+    # Ctrl-C (SIGINT to the whole process group, as a terminal sends it) once the first episode is done
+    proc = subprocess.Popen(_cli("--updates", "50", "--t-max", "0.1", *base), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    assert proc.stdout is not None
+    for line in proc.stdout:
+        if line.startswith("  update 1 "):
+            break
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "resume with the same --out" in stdout and "Traceback" not in stderr
+    assert json.loads((out / "checkpoint.json").read_text())["updates_done"] >= 1
