@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import signal
 import statistics
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
@@ -56,6 +57,12 @@ def sampled_parameters(skill: Any, n: int, spread: float, seed: int) -> list[dic
     return [space.parameter_values(space.sample(rng, spread)) for _ in range(n)]
 
 
+def ignore_sigint() -> None:
+    """Worker initialiser: Ctrl-C reaches the whole process group, but only the main process should react
+    (it cancels what has not started; running episodes finish, and idle workers exit without a traceback)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def run_job(job: EpisodeJob) -> dict[str, Any]:
     """Run one episode without a trace (worker-process entry point); returns a JSON-friendly record."""
     from skillspec.episode.runner import run_episode
@@ -99,7 +106,7 @@ def run_batch(jobs: Sequence[EpisodeJob], results_path: Path, workers: int | Non
     if todo:
         _end_with_newline(results_path)
         with results_path.open("a", encoding="utf-8") as out, \
-                (nullcontext(executor) if executor else ProcessPoolExecutor(workers)) as pool:
+                (nullcontext(executor) if executor else ProcessPoolExecutor(workers, initializer=ignore_sigint)) as pool:
             pending: set[Future] = {pool.submit(run_job, j) for j in todo}
             try:
                 while pending:

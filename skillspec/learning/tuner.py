@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
@@ -30,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from skillspec.experiments.batch import EpisodeJob, load_results, run_batch
+from skillspec.experiments.batch import EpisodeJob, ignore_sigint, load_results, run_batch
 from skillspec.learning.parameters import ParameterSpace
 from skillspec.learning.pibb import PIBB
 
@@ -168,7 +167,7 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
                 for (name, k, x), r in zip(labelled, records, strict=True)]
 
     n_workers = max(1, min(workers or os.cpu_count() or 1, n_samples + 1))
-    with ProcessPoolExecutor(n_workers, initializer=_ignore_sigint) as pool:
+    with ProcessPoolExecutor(n_workers, initializer=ignore_sigint) as pool:
         for update in range(done, updates):
             samples = opt.ask()
             rows = evaluate(update, [("mean", None, opt.mean.copy()),
@@ -191,12 +190,6 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     best = min([*rollouts, final_row], key=lambda r: r["cost"])
     _atomic_write(out / BEST, _best_yaml(best, out))
     return TuneResult([*curve, final], best, opt.mean.copy(), out)
-
-
-def _ignore_sigint() -> None:
-    """Worker initialiser: Ctrl-C reaches the whole process group, but only the main process should react
-    (it cancels what has not started; running episodes finish, and idle workers exit without a traceback)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _summary(update: int, mean_row: dict[str, Any], sample_rows: list[dict[str, Any]],
