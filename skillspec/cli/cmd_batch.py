@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from skillspec.cli.cmd_run import parse_overrides
+from skillspec.cli.cmd_run import check_task_file, parse_overrides, runnable
 from skillspec.cli.output import UsageError, console
 
 _RANGE = re.compile(r"^(\d+):(\d+)$")
@@ -51,30 +51,19 @@ def batch(
 
     Interrupt with Ctrl-C at any time: finished episodes are kept in --out and skipped on the next run.
     """
-    from skillspec.cli.cmd_spec import detect_file_kind
     from skillspec.compiler import load_skill
     from skillspec.experiments.batch import EpisodeJob, run_batch, sampled_parameters, summarize
     from skillspec.spec.task import load_task
 
     params = parse_overrides(set_ or [])
-    for path in [*skills, *task]:
+    for path in skills:
         if not path.is_file():
             raise UsageError(f"{path}: no such file")
-    loaded = []
-    for s in skills:  # fail on bad input before starting any worker
-        skill = load_skill(s)
-        if skill.kind == "abstract":
-            raise UsageError(f"{s} is an abstract skill (shared definitions, no tree or fsm): run a skill "
-                             "that extends it")
-        if params:
-            try:
-                skill = skill.with_parameter_values(params)
-            except ValueError as exc:
-                raise UsageError(f"--set: {exc}") from None
-        loaded.append(skill)
     for t in task:
-        if detect_file_kind(t) != "task":
-            raise UsageError(f"{t} is not a task file (a task declares 'peg' and 'hole')")
+        check_task_file(t)
+    # fail on bad input before starting any worker
+    loaded = [runnable(load_skill(s), params) for s in skills]
+    for t in task:
         load_task(t)
     if param_samples is None:
         runs = [(seed, params) for seed in parse_seeds(seeds)]

@@ -11,7 +11,6 @@ import typer
 import yaml
 
 from skillspec.cli.output import UsageError, console
-from skillspec.io.errors import SpecError, SpecErrors
 
 _SET = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)=(.+)$")
 
@@ -57,19 +56,31 @@ def _resolve_target(target: Path, task: Path | None, seed: int | None,
                              "(or pass a run config that names both)")
         skill = load_skill(target)
         task_path, seed = task, 0 if seed is None else seed
+    check_task_file(task_path)
+    return runnable(skill, overrides), task_path, seed
+
+
+def runnable(skill: Any, overrides: dict[str, Any]) -> Any:
+    """``skill`` with the ``--set`` overrides applied; UsageError for abstract skills and bad overrides."""
     if skill.kind == "abstract":
         raise UsageError(f"{skill.name} is an abstract skill (shared definitions, no tree or fsm): run a "
                          "skill that extends it")
-    if overrides:
-        try:
-            skill = skill.with_parameter_values(overrides)
-        except ValueError as exc:
-            raise SpecErrors([SpecError("--set", 0, 0, "set", str(exc))]) from None
-    if not task_path.is_file():
-        raise UsageError(f"{task_path}: no such task file")
-    if detect_file_kind(task_path) != "task":
-        raise UsageError(f"{task_path} is not a task file (a task declares 'peg' and 'hole')")
-    return skill, task_path, seed
+    if not overrides:
+        return skill
+    try:
+        return skill.with_parameter_values(overrides)
+    except ValueError as exc:
+        raise UsageError(f"--set: {exc}") from None
+
+
+def check_task_file(path: Path) -> None:
+    """UsageError unless ``path`` exists and looks like a task file (the loader checks the rest)."""
+    from skillspec.cli.cmd_spec import detect_file_kind
+
+    if not path.is_file():
+        raise UsageError(f"{path}: no such task file")
+    if detect_file_kind(path) != "task":
+        raise UsageError(f"{path} is not a task file (a task declares 'peg' and 'hole')")
 
 
 def _fmt_time(t: float | None) -> str:
