@@ -123,6 +123,19 @@ def test_cli_run_writes_trace_plot_and_result(tmp_path):
     assert proc.returncode == 0 and (tmp_path / "again.png").stat().st_size > 10_000
 
 
+def test_cli_compare_runs_bt_and_fsm_side_by_side(tmp_path):
+    out = tmp_path / "cmp.png"
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "compare", "skills/runs/bt_object_a.yaml",
+                           "skills/runs/fsm_object_a.yaml", "--seed", "1", "--set", "a_z=5.5", "-o", str(out)],
+                          capture_output=True, text=True, timeout=300, cwd=ROOT, env={"PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 0, proc.stderr
+    assert "running insertion_bt" in proc.stdout and "running insertion_fsm" in proc.stdout
+    from PIL import Image
+
+    with Image.open(out) as im:
+        assert im.width > im.height  # two columns of axes (one column is 6 x 9 in, two are 12 x 9)
+
+
 @pytest.mark.parametrize("args, message", [
     (["run", "skills/insertion_bt.yaml"], "--task"),
     (["run", "skills/runs/bt_object_a.yaml", "--set", "a_z=99"], "outside"),
