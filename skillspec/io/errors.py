@@ -55,6 +55,10 @@ class SpecErrors(Exception):
         )
         super().__init__("\n".join(str(e) for e in self.errors))
 
+    def __reduce__(self) -> tuple[type[SpecErrors], tuple[list[SpecError]]]:
+        # Exception pickles as cls(*args) with args = (message,); episodes raise this in worker processes
+        return (type(self), (self.errors,))
+
     def __iter__(self):
         return iter(self.errors)
 
