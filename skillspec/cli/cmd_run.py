@@ -78,7 +78,7 @@ def check_task_file(path: Path) -> None:
     from skillspec.cli.cmd_spec import detect_file_kind
 
     if not path.is_file():
-        raise UsageError(f"{path}: no such task file")
+        raise UsageError(f"{path}: no such file (expected a task file)")
     if detect_file_kind(path) != "task":
         raise UsageError(f"{path} is not a task file (a task declares 'peg' and 'hole')")
 

@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from skillspec.cli.cmd_run import check_task_file
 from skillspec.cli.output import UsageError, console
 
 
@@ -32,9 +33,9 @@ def tune(
     from skillspec.learning.tuner import TuneError, UpdateSummary
     from skillspec.learning.tuner import tune as run_tuner
 
-    for path in (skill, task):
-        if not path.is_file():
-            raise UsageError(f"{path}: no such file")
+    if not skill.is_file():
+        raise UsageError(f"{skill}: no such file")
+    check_task_file(task)
     if sigma <= 0:
         raise UsageError("--sigma must be > 0")
     if out.exists() and not out.is_dir():

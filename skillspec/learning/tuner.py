@@ -127,7 +127,11 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     if not sigma_fraction > 0 or min_sigma_fraction < 0:
         raise TuneError("sigma_fraction must be > 0 and min_sigma_fraction >= 0")
     skill_file, task_file = str(Path(skill_path).resolve()), str(Path(task_path).resolve())
-    space = ParameterSpace.from_skill(load_skill(skill_file))
+    skill = load_skill(skill_file)
+    if skill.kind == "abstract":
+        raise TuneError(f"{skill_path} is an abstract skill (shared definitions, no tree or fsm): tune a skill "
+                        "that extends it")
+    space = ParameterSpace.from_skill(skill)
     load_task(task_file)  # fail on a bad task before starting workers
     if space.dim == 0:
         raise TuneError(f"{skill_path}: the skill has no learnable parameters")

@@ -120,3 +120,12 @@ def test_cli_tune_progress_bad_input_and_ctrl_c(tmp_path):
     assert proc.returncode == 130, stderr
     assert "resume with the same --out" in stdout and "Traceback" not in stderr
     assert json.loads((out / "checkpoint.json").read_text())["updates_done"] >= 1
+
+
+def test_cli_tune_refuses_an_abstract_skill_before_any_episode(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "skillspec.cli", "tune",
+                           str(ROOT / "skills" / "insertion_common.yaml"), "--task", str(ROOT / "skills" / "tasks" /
+                           "object_a.yaml"), "--updates", "1", "--samples", "2", "--out", str(tmp_path / "t")],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and "abstract skill" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "t" / "episodes.jsonl").exists()
