@@ -6,30 +6,38 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test install lint schemas bench clean
 
-$(STAMP): pyproject.toml
+KERNEL_SOURCES := $(wildcard skillspec/_csrc/*.h skillspec/*/_*.c)
+KERNELS := $(VENV)/.kernels
+
+$(STAMP): pyproject.toml setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e ".[dev]"
-	touch $(STAMP)
+	touch $(STAMP) $(KERNELS)
 
-install: $(STAMP)
+# The editable install builds the C kernels in place; rebuild them when a kernel source changes.
+$(KERNELS): $(STAMP) $(KERNEL_SOURCES)
+	$(BIN)/python setup.py --quiet build_ext --inplace
+	touch $(KERNELS)
 
-demo: $(STAMP)
+install: $(KERNELS)
+
+demo: $(KERNELS)
 	$(BIN)/skillspec run skills/runs/bt_object_a.yaml --out runs/demo
 
-test: $(STAMP)
+test: $(KERNELS)
 	$(BIN)/python -m pytest -n 2 -q
 
-lint: $(STAMP)
+lint: $(KERNELS)
 	$(BIN)/ruff check skillspec tests benchmarks
 
-schemas: $(STAMP)
+schemas: $(KERNELS)
 	$(BIN)/skillspec schema --all --out schemas
 
-bench: $(STAMP)
+bench: $(KERNELS)
 	$(BIN)/python benchmarks/bt_tick.py
 	$(BIN)/python benchmarks/sim_loop.py
 	$(BIN)/python benchmarks/episode_loop.py
 
 clean:
-	rm -rf $(VENV) runs .pytest_cache
+	rm -rf $(VENV) runs .pytest_cache build skillspec/*/_*.so

@@ -6,15 +6,36 @@ real-robot backend can be added beside the MuJoCo one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 
+#: RobotState.packed layout: field -> (offset, size); rotation is row-major 3x3
+STATE_LAYOUT: dict[str, tuple[int, int]] = {
+    "q": (0, 7), "dq": (7, 7), "tau_J": (14, 7), "tau_cmd": (21, 7), "ee_position": (28, 3),
+    "ee_rotation": (31, 9), "ee_twist": (40, 6), "wrench_ext_hat": (46, 6), "contact_wrench_true": (52, 6),
+}
+STATE_SIZE = 58
 
-@dataclass
+
+def _state_field(name: str, doc: str) -> property:
+    start, size = STATE_LAYOUT[name]
+    stop = start + size
+    if name == "ee_rotation":
+        def get(self: RobotState) -> np.ndarray:
+            return self.packed[start:stop].reshape(3, 3)
+    else:
+        def get(self: RobotState) -> np.ndarray:
+            return self.packed[start:stop]
+    return property(get, doc=doc)
+
+
 class RobotState:
     """Measured robot state at one control tick (all arrays in SI units, base frame unless noted).
+
+    The arrays are views into one float64 array, :attr:`packed` (layout :data:`STATE_LAYOUT`), which
+    belongs to this state alone: a backend hands out a fresh snapshot every tick, so a state never
+    changes after it was returned, and C kernels read it in one call.
 
     Attributes:
         time: time since reset, s.
@@ -31,16 +52,40 @@ class RobotState:
             zeros on a real robot. For logging and tests only, never for control.
     """
 
-    time: float = 0.0
-    q: np.ndarray = field(default_factory=lambda: np.zeros(7))
-    dq: np.ndarray = field(default_factory=lambda: np.zeros(7))
-    tau_J: np.ndarray = field(default_factory=lambda: np.zeros(7))
-    tau_cmd: np.ndarray = field(default_factory=lambda: np.zeros(7))
-    ee_position: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    ee_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
-    ee_twist: np.ndarray = field(default_factory=lambda: np.zeros(6))
-    wrench_ext_hat: np.ndarray = field(default_factory=lambda: np.zeros(6))
-    contact_wrench_true: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    __slots__ = ("time", "packed")
+
+    def __init__(self, time: float = 0.0, **fields: np.ndarray) -> None:
+        unknown = set(fields) - set(STATE_LAYOUT)
+        if unknown:
+            raise TypeError(f"RobotState: unknown field(s) {sorted(unknown)}; known: {list(STATE_LAYOUT)}")
+        self.time = float(time)
+        self.packed = np.zeros(STATE_SIZE)
+        self.packed[31:40:4] = 1.0  # identity rotation
+        for name, value in fields.items():
+            start, size = STATE_LAYOUT[name]
+            self.packed[start:start + size] = np.asarray(value, dtype=float).reshape(-1)
+
+    @classmethod
+    def from_packed(cls, time: float, packed: np.ndarray) -> RobotState:
+        """A state that takes ownership of ``packed`` (STATE_SIZE,) float64: the caller must not reuse it."""
+        state = cls.__new__(cls)
+        state.time = time
+        state.packed = packed
+        return state
+
+    q = _state_field("q", "joint positions (7,), rad")
+    dq = _state_field("dq", "joint velocities (7,), rad/s")
+    tau_J = _state_field("tau_J", "measured joint torques (7,), Nm")
+    tau_cmd = _state_field("tau_cmd", "commanded joint torques of the last step after limits (7,), Nm")
+    ee_position = _state_field("ee_position", "TCP position (3,), m")
+    ee_rotation = _state_field("ee_rotation", "TCP orientation (3, 3)")
+    ee_twist = _state_field("ee_twist", "TCP twist (6,), m/s then rad/s")
+    wrench_ext_hat = _state_field("wrench_ext_hat", "estimated external wrench on the TCP (6,), N, Nm")
+    contact_wrench_true = _state_field("contact_wrench_true", "ground-truth contact wrench (6,), N, Nm")
+
+    def __repr__(self) -> str:
+        return f"RobotState(time={self.time!r}, " + ", ".join(
+            f"{n}={getattr(self, n)!r}" for n in STATE_LAYOUT) + ")"
 
 
 class Backend(Protocol):

@@ -18,13 +18,18 @@ applies to the TCP* (base frame), one control period old. MuJoCo's contact force
 
 from __future__ import annotations
 
+import ctypes
+import functools
 from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 import numpy as np
 import pinocchio as pin
 
-from skillspec.backends.base import RobotState
+from skillspec.backends._franka_step import STATE_LAYOUT as _KERNEL_STATE_LAYOUT
+from skillspec.backends._franka_step import StepKernel
+from skillspec.backends.base import STATE_LAYOUT, STATE_SIZE, RobotState
 from skillspec.backends.geometry import Prim, hole_prims, peg_prims, peg_total_length
 from skillspec.backends.panda_model import (
     ARM_JOINTS,
@@ -44,9 +49,9 @@ TORQUE_RATE_LIMIT = 1000.0
 DIVERGED_JOINT_SPEED = 50.0
 """Joint speed that can only come from a numerical blow-up, rad/s (Franka's limit is 2.6 rad/s)."""
 TCP_FRAME = "tcp"
-INV_TORQUE_LIMIT = 1.0 / TORQUE_LIMIT
 _OBJ_SITE = mujoco.mjtObj.mjOBJ_SITE
-_EYE9 = np.eye(3).ravel()
+if _KERNEL_STATE_LAYOUT != STATE_LAYOUT:  # the C kernel writes RobotState.packed: layouts must agree
+    raise ImportError("skillspec.backends._franka_step was built for another RobotState layout: rebuild it")
 
 
 class SimulationDiverged(RuntimeError):
@@ -220,6 +225,41 @@ def offset_transform(lateral: np.ndarray, angular: np.ndarray) -> np.ndarray:
     return pose_matrix((float(lateral[0]), float(lateral[1]), 0.0), tuple(float(a) for a in angular))
 
 
+# ---------------------------------------------------------------------------------- step kernel
+
+_MUJOCO_FUNCTIONS = ("mj_step1", "mj_step2", "mj_rnePostConstraint", "mj_mulM", "mj_jacSite", "mju_mulMatMatT",
+                     "mju_cholFactor", "mju_mulMatVec", "mju_cholSolve", "mju_transformSpatial",
+                     "mj_objectVelocity")
+_STEP_NONFINITE_TORQUE = 1
+
+
+@functools.cache
+def mujoco_function_addresses() -> dict[str, int]:
+    """Addresses of the MuJoCo C functions the step kernel calls, in the libmujoco the bindings loaded.
+
+    ctypes opens the very library file ``mujoco``'s extension modules link (already loaded: the dynamic
+    loader hands back the same copy), so the kernel and the bindings share one MuJoCo.
+    """
+    lib_dir = Path(mujoco.__file__).parent
+    candidates = sorted(lib_dir.glob("libmujoco.so*")) + sorted(lib_dir.glob("libmujoco*.dylib"))
+    if not candidates:
+        raise RuntimeError(f"libmujoco not found next to the mujoco bindings in {lib_dir}")
+    lib = ctypes.CDLL(str(candidates[-1]))
+    return {name: ctypes.cast(getattr(lib, name), ctypes.c_void_p).value for name in _MUJOCO_FUNCTIONS}
+
+
+def _step_kernel(c: CompiledTask, packed: np.ndarray, substeps: int, dt: float, contact_wrench: bool) -> StepKernel:
+    """A StepKernel bound to the compiled scene's MjData views and to the packed-state buffer."""
+    d = c.data
+    if c.model.nv != 7:
+        raise RuntimeError(f"expected a 7-dof arm, the scene has {c.model.nv} dofs")
+    views = (d.qpos[:7], d.qvel[:7], d.qfrc_applied[:7], d.qfrc_passive[:7], d.qfrc_bias[:7],
+             d.site_xpos[c.tcp_site], d.site_xmat[c.tcp_site], d.cfrc_ext[c.peg_body], d.subtree_com[c.root_body],
+             packed)
+    return StepKernel(c.model, d, mujoco_function_addresses(), views, TORQUE_LIMIT, c.tcp_site, int(_OBJ_SITE),
+                      substeps, dt, TORQUE_RATE_LIMIT, DIVERGED_JOINT_SPEED, contact_wrench)
+
+
 # ------------------------------------------------------------------------------------------ backend
 
 
@@ -249,26 +289,8 @@ class MujocoFrankaBackend:
         self.hole_frame_nominal = np.eye(4)
         self.hole_frame_true = np.eye(4)
         self.hole_offset: tuple[np.ndarray, np.ndarray] = (np.zeros(2), np.zeros(3))
-        self.limit_violations = {"torque": 0, "torque_rate": 0}
-        self._tau_prev = np.zeros(7)
-        self._tau = np.zeros(7)
-        self._dq_prev = np.zeros(7)
-        self._qdd = np.zeros(7)
-        self._mqdd = np.zeros(7)
-        self._jac = np.zeros((6, 7))
-        self._jacp = self._jac[:3]  # contiguous views: mj_jacSite writes straight into the 6x7 Jacobian
-        self._jacr = self._jac[3:]
-        self._jjt = np.zeros((6, 6))
-        self._rhs = np.zeros(6)
-        self._spatial = np.zeros(6)
-        self._vel = np.zeros(6)
-        self._wrench_hat = np.zeros(6)
-        self._wrench_true = np.zeros(6)
-        self._tau_j = np.zeros(7)
-        self._rate_step = TORQUE_RATE_LIMIT * self.dt
-        self._rate_step_sq = self._rate_step**2
-        self._inv_dt = 1.0 / self.dt
-        self._nsub = 1
+        self._kernel: StepKernel | None = None
+        self._packed = np.zeros(STATE_SIZE)  # the kernel writes the state here; step() snapshots it
         self._steps = 0
 
     # --- properties ---------------------------------------------------------------------------------
@@ -316,9 +338,6 @@ class MujocoFrankaBackend:
         mujoco.mj_resetData(m, d)
         self.dt = task.physics.control_period
         self._nsub = task.physics.substeps
-        self._rate_step = TORQUE_RATE_LIMIT * self.dt
-        self._rate_step_sq = self._rate_step**2
-        self._inv_dt = 1.0 / self.dt
         rng = np.random.default_rng(seed)
         lateral, angular = task.uncertainty.sample(rng)
         self.hole_offset = (lateral, angular)
@@ -328,28 +347,10 @@ class MujocoFrankaBackend:
         d.qpos[:7] = c.q_start
         d.qvel[:] = 0.0
         mujoco.mj_forward(m, d)
-        self.limit_violations = {"torque": 0, "torque_rate": 0}
-        self._tau_prev[:] = d.qfrc_bias[:7]  # = g(q) at rest
-        self._tau_j[:] = self._tau_prev
-        self._dq_prev[:] = 0.0
-        self._wrench_hat[:] = 0.0
-        self._wrench_true[:] = 0.0
+        self._kernel = _step_kernel(c, self._packed, self._nsub, self.dt, self.contact_wrench)
+        self._kernel.reset(d.qfrc_bias[:7].copy())  # the previous torque: g(q) at rest
         self._steps = 0
-        self._bind_views(c)
-        return self._state()
-
-    def _bind_views(self, c: CompiledTask) -> None:
-        """Cache numpy views of MjData fields: each ``d.field`` access builds a new wrapper (~0.2 us)."""
-        d = c.data
-        nv = c.model.nv
-        if nv != 7:
-            raise RuntimeError(f"expected a 7-dof arm, the scene has {nv} dofs")
-        self._v_qpos, self._v_qvel = d.qpos, d.qvel
-        self._v_applied, self._v_passive, self._v_bias = d.qfrc_applied, d.qfrc_passive, d.qfrc_bias
-        self._v_tcp_pos = d.site_xpos[c.tcp_site]
-        self._v_tcp_mat = d.site_xmat[c.tcp_site].reshape(3, 3)
-        self._v_peg_cfrc = d.cfrc_ext[c.peg_body]
-        self._v_root_com = d.subtree_com[c.root_body]
+        return RobotState.from_packed(d.time, self._packed.copy())
 
     def set_hole_pose(self, frame: np.ndarray) -> None:
         """Move the hole block so its task frame is the 4x4 ``frame`` (takes effect at the next step1)."""
@@ -361,119 +362,48 @@ class MujocoFrankaBackend:
 
     # --- 1 kHz loop ---------------------------------------------------------------------------------
 
-    def _limit(self, tau: np.ndarray) -> np.ndarray:
-        """Clip the torque rate then the magnitude (Franka limits), counting violating steps.
-
-        Fast path: a 2-norm bound implies every component is within its limit, so the usual in-limit
-        command costs two dot products instead of element-wise comparisons.
-        """
-        out = self._tau
-        np.subtract(tau, self._tau_prev, out=out)
-        if not out.dot(out) <= self._rate_step_sq:  # also catches NaN
-            if not np.all(np.isfinite(out)):
-                raise SimulationDiverged(f"non-finite torque command at t = {self.data.time:.3f} s: {tau}")
-            if np.abs(out).max() > self._rate_step:
-                self.limit_violations["torque_rate"] += 1
-                np.clip(out, -self._rate_step, self._rate_step, out=out)
-        out += self._tau_prev
-        scaled = out * INV_TORQUE_LIMIT
-        if not scaled.dot(scaled) <= 1.0 and np.any(np.abs(out) > TORQUE_LIMIT):
-            self.limit_violations["torque"] += 1
-            np.clip(out, -TORQUE_LIMIT, TORQUE_LIMIT, out=out)
-        return out
+    @property
+    def limit_violations(self) -> dict[str, int]:
+        """Steps of this episode on which the torque ('torque') or its rate ('torque_rate') was clipped."""
+        if self._kernel is None:
+            return {"torque": 0, "torque_rate": 0}
+        torque, rate = self._kernel.violations
+        return {"torque": torque, "torque_rate": rate}
 
     def step(self, tau: np.ndarray) -> RobotState:
         """Apply joint torques ``tau`` (7,), Nm, for one control period; return the new state.
 
         The torque is rate-limited (1000 Nm/s) then clipped to the joint limits; ``state.tau_cmd`` is what
-        was applied and ``state.tau_J`` the resulting link-side torque (minus joint damping).
+        was applied and ``state.tau_J`` the resulting link-side torque (minus joint damping). Then, in
+        the C kernel (``_franka_step.c``): mj_step2 per substep, the Franka-style F_ext estimate from
+        tau_J and the model (after mj_step2, while M, h and J still belong to the state before the
+        step), the ground-truth contact wrench, and mj_step1 at the new state.
 
         Raises:
             SimulationDiverged: non-finite torque or state, absurd joint speed, or a MuJoCo auto-reset.
         """
-        c = self._c
-        m, d = c.model, c.data
-        tau_cmd = self._limit(tau)
-        self._v_applied[:] = tau_cmd
-        tau_j = self._tau_j
-        np.add(tau_cmd, self._v_passive, out=tau_j)  # link-side torque: actuator minus joint damping
+        d = self._c.data
         t_expected = d.time + self.dt
-        for i in range(self._nsub):
-            mujoco.mj_step2(m, d)
-            if i + 1 < self._nsub:
-                mujoco.mj_step1(m, d)
-        self._estimate(m, d, tau_j)
-        mujoco.mj_step1(m, d)
-        self._tau_prev[:] = tau_cmd
+        tau = np.asarray(tau, dtype=float)
+        status = self._kernel.step(tau, d.ncon)
         self._steps += 1
+        if status == _STEP_NONFINITE_TORQUE:
+            raise SimulationDiverged(f"non-finite torque command at t = {d.time:.3f} s: {tau}")
         # MuJoCo silently resets to qpos0 after a bad acceleration: time going back reveals it.
-        qv = self._v_qvel
-        if not (abs(d.time - t_expected) < 1e-9 and qv.dot(qv) < DIVERGED_JOINT_SPEED**2):
+        if status != 0 or not abs(d.time - t_expected) < 1e-9:
             raise SimulationDiverged(
                 f"simulation diverged at step {self._steps} (t = {t_expected:.3f} s, max |dq| = "
-                f"{np.abs(qv).max():.3g} rad/s); check solref/timestep and torques"
+                f"{np.abs(d.qvel).max():.3g} rad/s); check solref/timestep and torques"
             )
-        return self._state()
-
-    def _estimate(self, m: mujoco.MjModel, d: mujoco.MjData, tau_j: np.ndarray) -> None:
-        """External wrench from joint torques + model (Franka-like) and from contacts (ground truth).
-
-        Called after mj_step2, while M, h and the kinematics still belong to the state before the step.
-        """
-        qdd, mqdd = self._qdd, self._mqdd
-        np.subtract(self._v_qvel, self._dq_prev, out=qdd)  # dt * qdd
-        self._dq_prev[:] = self._v_qvel
-        mujoco.mj_mulM(m, d, mqdd, qdd)
-        mqdd *= self._inv_dt
-        mqdd += self._v_bias
-        mqdd -= tau_j  # tau_ext = M qdd + h - tau_J
-        jac, jjt, rhs = self._jac, self._jjt, self._rhs
-        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self._c.tcp_site)
-        # least-squares (J^T)^+ tau_ext = (J J^T)^-1 J tau_ext, by a 6x6 Cholesky in C
-        mujoco.mju_mulMatMatT(jjt, jac, jac)
-        mujoco.mju_cholFactor(jjt, 0.0)
-        mujoco.mju_mulMatVec(rhs, jac, mqdd)
-        mujoco.mju_cholSolve(self._wrench_hat, jjt, rhs)
-        if self.contact_wrench:
-            if d.ncon:
-                mujoco.mj_rnePostConstraint(m, d)
-                # cfrc_ext is (torque, force) about the subtree com: move it to the TCP, reorder.
-                sp, wt = self._spatial, self._wrench_true
-                mujoco.mju_transformSpatial(sp, self._v_peg_cfrc, 1, self._v_tcp_pos, self._v_root_com, _EYE9)
-                wt[:3] = sp[3:]  # two slice copies: ~4x cheaper than np.take with an index array
-                wt[3:] = sp[:3]
-            elif self._wrench_true.any():
-                self._wrench_true[:] = 0.0
-
-    def _state(self) -> RobotState:
-        """A snapshot of the current state: every array is a fresh copy (later steps never mutate it)."""
-        vel = self._vel
-        c = self._c
-        mujoco.mj_objectVelocity(c.model, c.data, _OBJ_SITE, c.tcp_site, vel, 0)
-        twist = np.empty(6)
-        twist[:3] = vel[3:]  # MuJoCo gives (rot, lin); RobotState wants (lin, rot)
-        twist[3:] = vel[:3]
-        return RobotState(
-            c.data.time,
-            self._v_qpos.copy(),
-            self._v_qvel.copy(),
-            self._tau_j.copy(),
-            self._tau_prev.copy(),
-            self._v_tcp_pos.copy(),
-            self._v_tcp_mat.copy(),
-            twist,
-            self._wrench_hat.copy(),
-            self._wrench_true.copy(),
-        )
+        return RobotState.from_packed(d.time, self._packed.copy())
 
     # --- helpers ------------------------------------------------------------------------------------
 
     def tcp_in_hole(self, true: bool = True) -> np.ndarray:
         """Peg-tip position (3,) in the true (or nominal) task frame, m; z is the insertion depth."""
         frame = self.hole_frame_true if true else self.hole_frame_nominal
-        # the cached site view; fall back to the data lookup before the first reset binds it
-        p = self._v_tcp_pos if self._c is not None else self.data.site_xpos[self.compiled.tcp_site]
-        return frame[:3, :3].T @ (p - frame[:3, 3])
+        c = self.compiled
+        return frame[:3, :3].T @ (c.data.site_xpos[c.tcp_site] - frame[:3, 3])
 
     def insertion_depth(self) -> float:
         """Peg-tip depth below the true hole's top surface along the hole axis, m (negative: above)."""

@@ -10,19 +10,19 @@
 * tau_0 = K_n (q_n - q) - D_n qd is a posture torque; N^T = I - J^T Lambda J M^-1 is the dynamically
   consistent nullspace projector, so the posture produces no TCP force (it does not fight the task).
 
-Per tick: M^-1 (ABA-based), C qd + g (RNEA) and the frame Jacobian from Pinocchio, Lambda applied by a
-6x6 Cholesky solve (Eigen's LLT via eigenpy, part of pinocchio); no matrix inverse in the hot path.
-This package is a leaf: numpy + pinocchio only.
+Per tick: M^-1 (ABA-based), C qd + g (RNEA) and the frame Jacobian from Pinocchio; the rest (Lambda
+applied by a 6x6 Cholesky solve, no matrix inverse) in the C kernel ``_impedance_kernel.c``.
+This package is a leaf: numpy + pinocchio (+ its own C kernel) only.
 """
 
 from __future__ import annotations
 
 import math
 
-import eigenpy  # pinocchio's Eigen bindings: a 6x6 Cholesky without numpy.linalg's call overhead
 import numpy as np
 import pinocchio as pin
 
+from skillspec.control._impedance_kernel import ImpedanceKernel
 from skillspec.control.command import ImpedanceCommand
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -31,6 +31,9 @@ TWO_PI = 2.0 * math.pi
 
 class CartesianImpedanceController:
     """Torque from an :class:`ImpedanceCommand` and the measured state, using a Pinocchio model.
+
+    Pinocchio computes the model terms; the dense algebra on them (the control law, Eq. 8) runs in the
+    C kernel ``_impedance_kernel.c`` in one call, which follows the formulas of this module's docstring.
 
     Args:
         pin_model: Pinocchio model of the arm with the held object (e.g. ``backend.pin_model``).
@@ -44,32 +47,21 @@ class CartesianImpedanceController:
         self.data = pin_model.createData()
         self.frame_id = pin_model.getFrameId(tcp_frame)
         nv = pin_model.nv
-        self._q: np.ndarray | None = None  # the (q, dq) objects the cached terms belong to
-        self._dq: np.ndarray | None = None
-        self._err = np.zeros(6)
-        self._err_p, self._err_r = self._err[:3], self._err[3:]  # views, written in place
-        # Preallocated per-tick scratch (the hot path allocates only what it returns). Every rewrite
-        # below keeps the same numpy/BLAS call per operation: the episode is sensitive to the last bit.
-        self._force = np.zeros(6)
-        self._vel = np.zeros(6)
-        self._x6 = np.zeros(6)
-        self._tau0 = np.zeros(nv)
-        self._tmp7 = np.zeros(nv)
-        self._rot_err = np.zeros((3, 3))
-        self._rot = np.eye(3)  # TCP rotation / translation of the last update (SE3 properties copy)
-        self._trans = np.zeros(3)
-        self._llt = eigenpy.LLT(np.eye(6))
+        self._state: object | None = None  # the RobotState the cached terms belong to
+        self.j_minv = np.zeros((6, nv))
+        """Last J M^-1 (6, 7) (written by the kernel)."""
+        self.lambda_inv = np.eye(6)
+        """Last J M^-1 J^T (6, 6) (written by the kernel)."""
+        self._kernel = ImpedanceKernel(nv, self.j_minv, self.lambda_inv)
         self.jacobian = np.zeros((6, nv))
         """Last TCP Jacobian (6, 7), base axes (LOCAL_WORLD_ALIGNED)."""
         self.minv = np.zeros((nv, nv))
         """Last inverse joint-space inertia M^-1 (7, 7)."""
         self.nle = np.zeros(nv)
         """Last C(q, qd) qd + g(q) (7,), Nm."""
-        self.j_minv = np.zeros((6, nv))
-        self.lambda_inv = np.eye(6)
-        """Last J M^-1 J^T (6, 6)."""
         self.pose = pin.SE3.Identity()
         """Last TCP pose (pinocchio SE3, base frame)."""
+        self._wrench = np.zeros(6)
 
     # --- model terms ------------------------------------------------------------------------------
 
@@ -78,18 +70,22 @@ class CartesianImpedanceController:
 
         Three Pinocchio passes (ABA-based M^-1, RNEA bias, frame Jacobian); cheaper than computeAllTerms
         followed by an inversion, and the controller never needs M itself.
+
+        Raises:
+            ValueError: J M^-1 J^T is not positive definite (a kinematic singularity).
         """
         model, data = self.model, self.data
         self.minv = pin.computeMinverse(model, data, q)
         self.nle = pin.nonLinearEffects(model, data, q, dq)
-        self.jacobian = jac = pin.computeFrameJacobian(model, data, q, self.frame_id, _LWA)
+        self.jacobian = pin.computeFrameJacobian(model, data, q, self.frame_id, _LWA)
         self.pose = pose = pin.updateFramePlacement(model, data, self.frame_id)
-        self._rot, self._trans = pose.rotation, pose.translation  # each property access copies
-        self.j_minv = jac @ self.minv
-        self.lambda_inv = self.j_minv @ jac.T
-        # One Cholesky of J M^-1 J^T per state, shared by torque() and robot_wrench().
-        self._llt.compute(self.lambda_inv)
-        self._q, self._dq = q, dq  # references: RobotState arrays are per-tick snapshots
+        self._state = None
+        self._kernel.set_terms(self.minv, self.nle, self.jacobian, pose.homogeneous)
+
+    def _terms_for(self, state: object) -> None:
+        if state is not self._state:  # terms cached per RobotState: states are per-tick snapshots
+            self.update_terms(state.q, state.dq)  # type: ignore[attr-defined]
+            self._state = state
 
     @property
     def lambda_(self) -> np.ndarray:
@@ -102,38 +98,10 @@ class CartesianImpedanceController:
         """Joint torques (7,), Nm, for the measured ``state`` (a RobotState) and the set-point ``cmd``.
 
         Uses the model's own TCP pose (from q) rather than state.ee_* so the law is self-consistent.
-        Written for speed (about 25 small numpy ops): it runs every millisecond.
         """
-        q, dq = state.q, state.dq  # type: ignore[attr-defined]
-        if q is not self._q or dq is not self._dq:  # terms cached per (q, dq) objects: see update_terms
-            self.update_terms(q, dq)
-        j, rot = self.jacobian, self._rot
-        err = self._err
-        np.subtract(cmd.position_d, self._trans, out=self._err_p)
-        self._err_r[:] = pin.log3(np.dot(cmd.rotation_d, rot.T, out=self._rot_err))
-        k = cmd.stiffness
-        # Critical damping per axis with the apparent mass 1 / (J M^-1 J^T)_ii.
-        d = 2.0 * np.sqrt(k / self.lambda_inv.diagonal()) if cmd.damping is None else cmd.damping
-        force = np.multiply(k, err, out=self._force)
-        vel = np.dot(j, dq, out=self._vel)
-        np.subtract(cmd.velocity_d, vel, out=vel)
-        vel *= d
-        force += vel
-        force += cmd.wrench_ff
-        kn = cmd.nullspace_stiffness
-        tau0 = np.multiply(dq, -2.0 * math.sqrt(kn), out=self._tau0)
-        if cmd.q_nullspace is not None:
-            pull = np.subtract(cmd.q_nullspace, q, out=self._tmp7)
-            pull *= kn
-            tau0 += pull
-        # Nullspace: N^T tau0 = tau0 - J^T Lambda J M^-1 tau0; Eq. 2's Lambda xdd_d shares the same solve.
-        x = np.dot(self.j_minv, tau0, out=self._x6)
-        if cmd.accel_d is not None:
-            x -= cmd.accel_d
-        force -= self._llt.solve(x)
-        tau = j.T @ force  # the one allocation: the caller keeps the returned torque
-        tau += tau0
-        tau += self.nle
+        self._terms_for(state)
+        tau = np.empty(self.model.nv)
+        self._kernel.torque(state.q, state.dq, cmd.packed, tau)  # type: ignore[attr-defined]
         return tau
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
@@ -157,15 +125,9 @@ class CartesianImpedanceController:
         the nullspace torques the controller adds (a pseudo-inverse would report them as a wrench).
         Computed in base axes at the TCP and rotated into the TCP frame, i.e. what J_body gives.
         """
-        q, dq = state.q, state.dq  # type: ignore[attr-defined]
-        if q is not self._q or dq is not self._dq:
-            self.update_terms(q, dq)
-        tau = np.subtract(state.tau_J, self.nle, out=self._tmp7)  # type: ignore[attr-defined]
-        w = self._llt.solve(np.dot(self.j_minv, tau, out=self._x6))
-        rot_t = self._rot.T
+        self._terms_for(state)
         out = np.empty(6)
-        np.dot(rot_t, w[:3], out=out[:3])
-        np.dot(rot_t, w[3:], out=out[3:])
+        self._kernel.robot_wrench(state.tau_J, out)  # type: ignore[attr-defined]
         return out
 
     def residual_wrench(self, state: object) -> np.ndarray:
@@ -176,7 +138,7 @@ class CartesianImpedanceController:
         frame; F_res is then the unbalanced wrench that accelerates the peg (zero in static contact).
         """
         f_r = self.robot_wrench(state)
-        rot = self._rot
+        rot = self.pose.rotation
         w = state.wrench_ext_hat  # type: ignore[attr-defined]
         f_ext = -np.concatenate([rot.T @ w[:3], rot.T @ w[3:]])
         return f_r - f_ext

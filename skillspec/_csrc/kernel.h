@@ -1,0 +1,117 @@
+/* Shared helpers of skillspec's C kernels (header-only, static inline: no symbol clashes, no twins).
+ *
+ * The kernels bind numpy arrays once (buffer protocol, no numpy headers) and then run the 1 kHz
+ * arithmetic without Python objects. Matrices are row-major, as numpy's and MuJoCo's.
+ */
+#ifndef SKILLSPEC_KERNEL_H
+#define SKILLSPEC_KERNEL_H
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <string.h>
+
+/* A float64 C-contiguous buffer of exactly n elements from obj, or NULL with ValueError/TypeError set.
+ * The view is kept in *view (release with PyBuffer_Release); writable asks for a writable buffer. */
+static inline double *ss_buffer(PyObject *obj, Py_ssize_t n, const char *name, Py_buffer *view,
+                                int writable) {
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) != 0) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a C-contiguous%s float64 array", name,
+                     writable ? " writable" : "");
+        return NULL;
+    }
+    if (view->itemsize != 8 || view->format == NULL || strcmp(view->format, "d") != 0 ||
+        view->len != n * 8) {
+        PyErr_Format(PyExc_ValueError, "%s: expected %zd float64 values, got %zd bytes of '%s'", name,
+                     n, view->len, view->format ? view->format : "?");
+        PyBuffer_Release(view);
+        return NULL;
+    }
+    return (double *)view->buf;
+}
+
+/* In-place Cholesky A = L L^T of a symmetric positive definite n x n matrix (lower triangle used and
+ * overwritten by L). Returns 0, or -1 when a pivot is not positive (A not positive definite). */
+static inline int ss_chol_factor(double *a, int n) {
+    for (int j = 0; j < n; j++) {
+        double d = a[j * n + j];
+        for (int k = 0; k < j; k++) d -= a[j * n + k] * a[j * n + k];
+        if (!(d > 0.0)) return -1;
+        d = sqrt(d);
+        a[j * n + j] = d;
+        for (int i = j + 1; i < n; i++) {
+            double s = a[i * n + j];
+            for (int k = 0; k < j; k++) s -= a[i * n + k] * a[j * n + k];
+            a[i * n + j] = s / d;
+        }
+    }
+    return 0;
+}
+
+/* Solve L L^T x = b in place (x holds b on entry) with the factor of ss_chol_factor. */
+static inline void ss_chol_solve(const double *l, int n, double *x) {
+    for (int i = 0; i < n; i++) {
+        double s = x[i];
+        for (int k = 0; k < i; k++) s -= l[i * n + k] * x[k];
+        x[i] = s / l[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        double s = x[i];
+        for (int k = i + 1; k < n; k++) s -= l[k * n + i] * x[k];
+        x[i] = s / l[i * n + i];
+    }
+}
+
+/* out (rows) = A (rows x cols) * x (cols) */
+static inline void ss_matvec(const double *a, const double *x, int rows, int cols, double *out) {
+    for (int i = 0; i < rows; i++) {
+        double s = 0.0;
+        for (int k = 0; k < cols; k++) s += a[i * cols + k] * x[k];
+        out[i] = s;
+    }
+}
+
+/* out (cols) = A^T x, A (rows x cols) */
+static inline void ss_matvec_t(const double *a, const double *x, int rows, int cols, double *out) {
+    for (int k = 0; k < cols; k++) out[k] = 0.0;
+    for (int i = 0; i < rows; i++)
+        for (int k = 0; k < cols; k++) out[k] += a[i * cols + k] * x[i];
+}
+
+/* out (3) = R^T v for a row-major 3x3 R */
+static inline void ss_rot_t_vec(const double *r, const double *v, double *out) {
+    for (int k = 0; k < 3; k++) out[k] = r[k] * v[0] + r[3 + k] * v[1] + r[6 + k] * v[2];
+}
+
+/* out (3) = R v for a row-major 3x3 R */
+static inline void ss_rot_vec(const double *r, const double *v, double *out) {
+    for (int i = 0; i < 3; i++) out[i] = r[3 * i] * v[0] + r[3 * i + 1] * v[1] + r[3 * i + 2] * v[2];
+}
+
+/* Rotation vector (axis * angle, rad) of a rotation matrix: the SO(3) logarithm, as pinocchio's log3.
+ * Small angles use the series of theta / (2 sin theta); near pi the axis comes from the diagonal. */
+static inline void ss_log3(const double *r, double *w) {
+    double tr = r[0] + r[4] + r[8];
+    double c = 0.5 * (tr - 1.0);
+    double vx = r[7] - r[5], vy = r[2] - r[6], vz = r[3] - r[1]; /* 2 sin(theta) * axis */
+    if (c > 1.0) c = 1.0;
+    if (c < -1.0) c = -1.0;
+    double theta = acos(c);
+    if (theta < 1e-4) {
+        double k = 0.5 + theta * theta / 12.0; /* theta / (2 sin theta) to O(theta^4) */
+        w[0] = k * vx; w[1] = k * vy; w[2] = k * vz;
+    } else if (theta < M_PI - 1e-3) {
+        double k = theta / (2.0 * sin(theta));
+        w[0] = k * vx; w[1] = k * vy; w[2] = k * vz;
+    } else { /* near pi: R = I + 2 a a^T - ... -> a_i^2 = (R_ii - c) / (1 - c) */
+        double inv = 1.0 / (1.0 - c);
+        double ax = sqrt(fmax(0.0, (r[0] - c) * inv));
+        double ay = sqrt(fmax(0.0, (r[4] - c) * inv));
+        double az = sqrt(fmax(0.0, (r[8] - c) * inv));
+        ax = copysign(ax, vx); ay = copysign(ay, vy); az = copysign(az, vz);
+        w[0] = theta * ax; w[1] = theta * ay; w[2] = theta * az;
+    }
+}
+
+#endif
