@@ -10,13 +10,13 @@ What is measured (each the best of ``--repeat`` runs; the machine is shared):
   (compiling the skill, building the controller) is measured with a 1-tick episode and subtracted.
 * sections: the same episode with ``run_episode(..., instrument=hook)``. The hook wraps each per-tick
   callable *once, before the loop* (context.observe, controller.robot_wrench/torque, estimator.update,
-  tree.tick_once, the leaves' on_start/on_running and conditions, tcp_in_hole, _record, backend.step)
+  tree.tick_once, the leaves' on_start/on_running and conditions, the monitor, backend.step)
   in a ``perf_counter_ns`` pair. Design choice: no twin of the loop to keep in sync, and no per-tick
   ``if timing:`` in the product loop: with the hook off the loop calls the plain bound methods. The
   wrapper's own cost (measured on a no-op, ~0.1-0.2 us per call) is subtracted from each section;
   "tree" is tick_once minus the primitives it calls; "loop glue" is total minus the sections.
-* physics in the loop: for the instrumented run mujoco.mj_step1/mj_step2/mj_rnePostConstraint are
-  wrapped too, to split backend.step into MuJoCo's own work and the backend's Python around it.
+* backend.step includes the physics: MuJoCo is called from the step kernel (C), where a Python
+  wrapper cannot time it separately.
 * bare mj_step: the torques the instrumented episode applied (``qfrc_applied`` after the backend's
   limits, captured by an observer) replayed open loop through plain ``mj_step`` on the same compiled
   scene (``sim_loop.bare_replay``). The replay drifts from the closed-loop path but sees a comparable
@@ -32,12 +32,10 @@ import argparse
 import sys
 import time
 from collections import defaultdict
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -86,25 +84,6 @@ def wrapper_overhead_ns(n: int = 200_000) -> float:
     return (wrapped - (time.perf_counter_ns() - t0)) / n
 
 
-@contextmanager
-def physics_timed(timer: SectionTimer) -> Iterator[None]:
-    """Time MuJoCo's physics calls made inside backend.step (section "physics"), benchmark only.
-
-    The backend calls them as ``mujoco.mj_step2`` etc., so wrapping the module attributes for one run
-    shows how much of backend.step is physics *in the loop* (caches cold after the Python work between
-    steps) versus the bare replay.
-    """
-    names = ("mj_step1", "mj_step2", "mj_rnePostConstraint")
-    saved = {n: getattr(mujoco, n) for n in names}
-    try:
-        for n in names:
-            setattr(mujoco, n, timer("physics", saved[n]))
-        yield
-    finally:
-        for n, fn in saved.items():
-            setattr(mujoco, n, fn)
-
-
 class TorqueCapture:
     """Observer that keeps the joint torques the backend applied on every step (after its limits)."""
 
@@ -139,8 +118,7 @@ def main() -> None:
         loop_rec.append(w)
         loop_norec.append(wall(record=False)[0])
         timer, capture = SectionTimer(), TorqueCapture()
-        with physics_timed(timer):
-            wall(record=True, instrument=timer, observer=capture)
+        wall(record=True, instrument=timer, observer=capture)
         if sec_best is None or sum(timer.ns.values()) < sum(sec_best.ns.values()):
             sec_best = timer
         w_bare, contact_share, _ = bare_replay(backend, task, np.asarray(capture.rows))
@@ -151,7 +129,6 @@ def main() -> None:
     over = wrapper_overhead_ns()
     per_tick = {s: (sec_best.ns[s] - over * sec_best.calls[s]) / n / 1e3 for s in SECTIONS}
     per_tick["tree"] -= per_tick["primitives"]  # tick_once includes the leaves it ticks
-    physics_in_loop = (sec_best.ns["physics"] - over * sec_best.calls["physics"]) / n / 1e3
     t_setup = min(setup)
     total = (min(loop_rec) - t_setup) / n * 1e6
     total_norec = (min(loop_norec) - t_setup) / n * 1e6
@@ -164,10 +141,9 @@ def main() -> None:
     names = {"backend": "backend.step", "controller": "controller (robot_wrench + torque)",
              "estimator": "estimator.update", "tree": "tree tick (without leaves)",
              "primitives": "primitives (leaves + conditions)", "context": "context.observe",
-             "metrics": "metrics (tcp_in_hole)", "trace": "trace recording (_record)"}
-    print(f"  {names['backend']:34s} {per_tick['backend']:7.2f} us/tick")
-    print(f"  {'  of which mj_step1/2 + rnePostConstr.':34s} {physics_in_loop:7.2f} us/tick   (physics inside the loop)")
-    for s in ("controller", "estimator", "tree", "primitives", "context", "metrics", "trace"):
+             "monitor": "monitor (metrics + trace row)"}
+    print(f"  {names['backend']:34s} {per_tick['backend']:7.2f} us/tick   (includes the physics)")
+    for s in ("controller", "estimator", "tree", "primitives", "context", "monitor"):
         print(f"  {names[s]:34s} {per_tick[s]:7.2f} us/tick")
     glue = total - sum(per_tick.values())
     print(f"  {'loop glue (rest of run_episode)':34s} {glue:7.2f} us/tick")

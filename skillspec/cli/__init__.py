@@ -48,7 +48,8 @@ def _register_commands() -> None:
             module = importlib.import_module(f"{__name__}.{info.name}")
             module.register(app)
         except Exception as exc:  # a broken command module must not take the others down
-            err_console.print(f"warning: command module {info.name} not loaded: {exc}", markup=False)
+            reason = environment_problem(exc) or str(exc)
+            err_console.print(f"warning: command module {info.name} not loaded: {reason}", markup=False)
             if os.environ.get("SKILLSPEC_DEBUG"):
                 traceback.print_exc()
 
@@ -59,10 +60,15 @@ def environment_problem(exc: BaseException) -> str | None:
     A file the user named that cannot be read or written (missing directory, permissions, a directory
     where a file is expected) is an ``OSError`` carrying that file name. MuJoCo loads the OpenGL backend
     named by ``MUJOCO_GL`` when it is imported, so a value naming a missing library breaks every command
-    that simulates, not only rendering.
+    that simulates, not only rendering. The 1 kHz loop's C kernels are built by the install: a source
+    tree that was never installed (or whose kernels were deleted) lacks them.
     """
     if isinstance(exc, OSError) and exc.filename is not None:
         return f"{exc.filename}: {exc.strerror or exc}"
+    if isinstance(exc, ImportError) and (exc.name or "").rsplit(".", 1)[-1].startswith("_") and \
+            (exc.name or "").startswith("skillspec."):
+        return (f"the C kernel {exc.name} is not built (a source checkout without installing?); "
+                "run `make install` or `pip install -e .`, which compile it (needs a C compiler)")
     tb = exc.__traceback__
     while tb is not None:
         module = tb.tb_frame.f_globals.get("__name__", "")

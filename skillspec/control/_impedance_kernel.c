@@ -196,8 +196,36 @@ static PyTypeObject KernelType = {
     .tp_methods = Kernel_methods,
 };
 
+/* lissajous(t, amplitude (5,), frequency (5,), phase (5,), push_force, out (6,)): paper Eq. 3. */
+static PyObject *lissajous(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 6) return PyErr_Format(PyExc_TypeError, "lissajous takes 6 arguments");
+    double t = PyFloat_AsDouble(args[0]), push = PyFloat_AsDouble(args[4]);
+    if (PyErr_Occurred()) return NULL;
+    Py_buffer va, vf, vp, vo;
+    double *a = ss_buffer(args[1], 5, "amplitude", &va, 0);
+    if (!a) return NULL;
+    double *f = ss_buffer(args[2], 5, "frequency", &vf, 0);
+    if (!f) { PyBuffer_Release(&va); return NULL; }
+    double *ph = ss_buffer(args[3], 5, "phase", &vp, 0);
+    if (!ph) { PyBuffer_Release(&va); PyBuffer_Release(&vf); return NULL; }
+    double *out = ss_buffer(args[5], 6, "out", &vo, 1);
+    if (!out) { PyBuffer_Release(&va); PyBuffer_Release(&vf); PyBuffer_Release(&vp); return NULL; }
+    static const int slot[5] = {0, 1, 3, 4, 5}; /* x, y, rx, ry, rz; z is the constant push */
+    for (int i = 0; i < 5; i++) out[slot[i]] = a[i] * sin(f[i] * (2.0 * M_PI) * t + ph[i]);
+    out[2] = push;
+    PyBuffer_Release(&va); PyBuffer_Release(&vf); PyBuffer_Release(&vp); PyBuffer_Release(&vo);
+    Py_RETURN_NONE;
+}
+
+static PyMethodDef module_methods[] = {
+    {"lissajous", (PyCFunction)(void (*)(void))lissajous, METH_FASTCALL,
+     "lissajous(t, amplitude, frequency, phase, push_force, out): Eq. 3 wrench into out (6,)."},
+    {NULL, NULL, 0, NULL},
+};
+
 static struct PyModuleDef module = {
-    PyModuleDef_HEAD_INIT, "_impedance_kernel", "C kernel of the Cartesian impedance controller.", -1, NULL,
+    PyModuleDef_HEAD_INIT, "_impedance_kernel", "C kernel of the Cartesian impedance controller.", -1,
+    module_methods,
 };
 
 PyMODINIT_FUNC PyInit__impedance_kernel(void) {

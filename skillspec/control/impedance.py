@@ -17,16 +17,14 @@ This package is a leaf: numpy + pinocchio (+ its own C kernel) only.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 
 from skillspec.control._impedance_kernel import ImpedanceKernel
+from skillspec.control._impedance_kernel import lissajous as _lissajous
 from skillspec.control.command import ImpedanceCommand
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-TWO_PI = 2.0 * math.pi
 
 
 class CartesianImpedanceController:
@@ -160,13 +158,5 @@ def lissajous_wrench(t: float, amplitude: np.ndarray, frequency: np.ndarray, pha
         (6,) wrench [Fx, Fy, Fz, Mx, My, Mz], N and Nm, in the frame the amplitudes are given in.
     """
     w = np.empty(6) if out is None else out
-    # amplitude * sin(TWO_PI * frequency * t + phase), evaluated in place (same operations, one array)
-    s = frequency * TWO_PI
-    s *= t
-    s += phase
-    np.sin(s, out=s)
-    s *= amplitude
-    w[0], w[1] = s[0], s[1]
-    w[2] = push_force
-    w[3:] = s[2:]
+    _lissajous(t, amplitude, frequency, phase, push_force, w)
     return w

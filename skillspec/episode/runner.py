@@ -8,7 +8,6 @@ and failure conditions -> controller (Eq. 2) -> backend step. Everything is buil
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,13 +15,16 @@ from typing import Any
 
 import numpy as np
 
+from skillspec.backends.base import STATE_LAYOUT, STATE_SIZE
 from skillspec.backends.mujoco_franka import MujocoFrankaBackend, SimulationDiverged
 from skillspec.compiler import check, compile_skill, load_skill
 from skillspec.control.impedance import CartesianImpedanceController
+from skillspec.episode._monitor import EpisodeMonitor
 from skillspec.episode.trace import Column, Trace, TraceRecorder, column_units
-from skillspec.estimation import ContactState, ContactStateEstimator, StateEvent
+from skillspec.estimation import OUTPUT_STATE, OUTPUT_Z, ContactState, ContactStateEstimator, StateEvent
 from skillspec.learning.cost import insertion_cost
 from skillspec.learning.parameters import ParameterSpace
+from skillspec.primitives._context_kernel import SCALARS
 from skillspec.primitives.builtin import install_builtin_behaviours
 from skillspec.primitives.catalog import CATALOG
 from skillspec.primitives.context import SkillContext
@@ -108,8 +110,9 @@ def _with_parameters(skill: SkillSpec, params: Mapping[str, Any] | np.ndarray | 
 Instrument = Callable[[str, Callable[..., Any]], Callable[..., Any]]
 """``instrument(section, fn) -> fn'``: may wrap a per-tick callable, e.g. to time it (benchmarks)."""
 
-#: sections :func:`run_episode` offers to an ``instrument`` hook; "tree" includes the "primitives" it ticks
-SECTIONS = ("context", "controller", "estimator", "tree", "primitives", "metrics", "trace", "backend")
+#: sections :func:`run_episode` offers to an ``instrument`` hook; "tree" includes the "primitives" it ticks;
+#: "monitor" is the ground-truth metrics and the trace row
+SECTIONS = ("context", "controller", "estimator", "tree", "primitives", "monitor", "backend")
 
 
 def _not_instrumented(section: str, fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -202,10 +205,16 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
 
     recorder = TraceRecorder(TRACE_COLUMNS, capacity=int(t_max / dt) + 2) if record else None
     goal = np.array([0.0, 0.0, task_spec.hole.depth])
-    distance_sum, max_force, max_force_true = 0.0, 0.0, 0.0
     outcome, message, ticks = "timeout", f"time limit t_max = {t_max:g} s reached", 0
     n_max = int(round(t_max / dt))
-    x_true = backend.tcp_in_hole(True)
+    x_true = backend.tcp_in_hole(True)  # the monitor overwrites it every tick (C kernel, _monitor.c)
+    st = STATE_LAYOUT
+    monitor = EpisodeMonitor(
+        backend.hole_frame_true, goal, (STATE_SIZE, st["ee_position"][0], st["contact_wrench_true"][0]),
+        backend.pin_model.nv, ctx.scalars, SCALARS["contact_force_norm"], x_true,
+        _trace_segments(ctx, estimator), None if recorder is None else recorder.table)
+    if recorder is not None and recorder.capacity < n_max:
+        raise ValueError(f"trace recorder holds fewer than the episode's {n_max} ticks")
     # Per-tick callables bound once (attribute lookups cost ~30 ns each, the loop runs 1000 times per
     # simulated second); the instrument hook, if any, wraps them here and nowhere else.
     observe = timed("context", ctx.observe)
@@ -214,32 +223,22 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
     update_estimator = timed("estimator", estimator.update)
     tick_once = timed("tree", program.tick_once)
     step = timed("backend", backend.step)
-    tcp_in_hole = timed("metrics", backend.tcp_in_hole)
-    record_tick = timed("trace", _trace_writer(recorder, n_max)) if recorder is not None else None
+    monitor_tick = timed("monitor", monitor.tick)
     if success_check is not None:
         success_check = timed("primitives", success_check)
     failure_named = [(n, timed("primitives", c)) for n, c in zip(spec.failure.conditions, failure_checks, strict=True)]
-    sqrt = math.sqrt  # |v| as sqrt(v . v): what np.linalg.norm computes for 1-D arrays, bit for bit
+    command, scalars = ctx.command, ctx.scalars
+    i_depth, i_v_z, i_f_res = SCALARS["depth"], SCALARS["v_z"], SCALARS["residual_force_z"]
+    i_force = SCALARS["contact_force_norm"]
     try:
         for ticks in range(1, n_max + 1):  # noqa: B007 (ticks is read after the loop)
             clock[0] = state.time
             observe(state, robot_wrench(state))
             if ctx.insertion_start is not None:
-                update_estimator(ctx.depth, float(ctx.v_task[2]), ctx.residual_force_z)
+                update_estimator(scalars[i_depth], scalars[i_v_z], scalars[i_f_res])
             status = tick_once()
-            tau = torque(state, ctx.command)
-            x_true = tcp_in_hole(True)
-            dx = x_true - goal
-            distance_sum += sqrt(dx.dot(dx))
-            force = ctx.contact_force_norm
-            if force > max_force:
-                max_force = force
-            f_true = state.contact_wrench_true[:3]
-            f_true = sqrt(f_true.dot(f_true))
-            if f_true > max_force_true:
-                max_force_true = f_true
-            if record_tick is not None:
-                record_tick(state, ctx, x_true, tau, estimator, binder.active)
+            tau = torque(state, command)
+            monitor_tick(state.time, state.packed, tau, binder.active)
             if success_check is not None and success_check(None) or status == SUCCESS:
                 outcome, message = "success", "inserted"
                 break
@@ -254,6 +253,7 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
             if failed is not None:
                 outcome, message = "failure", f"failure condition '{failed}' holds"
                 break
+            force = scalars[i_force]
             if max_force_limit is not None and force > max_force_limit:
                 outcome, message = "force_limit", f"contact force {force:.1f} N exceeds max_force {max_force_limit:g} N"
                 break
@@ -266,6 +266,9 @@ def run_episode(skill: str | Path | SkillSpec, task: str | Path | TaskSpec, seed
         if np.all(np.isfinite(state.q)):
             raise
         outcome, message = "diverged", f"simulation diverged: {exc}"
+    distance_sum, max_force, max_force_true = monitor.distance_sum, monitor.max_force, monitor.max_force_true
+    if recorder is not None:
+        recorder.length = monitor.length
     program.halt()
 
     t_exe = min(state.time, t_max)
@@ -308,37 +311,29 @@ def _bind_condition(name: str | None, checker: SkillChecker, ctx: SkillContext) 
     return builder(leaf.args, ctx)
 
 
-def _trace_writer(rec: TraceRecorder, n_max: int) -> Callable[..., None]:
-    """The per-tick trace row writer, with the column arrays bound once.
+def _trace_segments(ctx: SkillContext, estimator: ContactStateEstimator) -> tuple[tuple[Any, ...], ...]:
+    """Where each TRACE_COLUMNS column comes from, for the C monitor (``_monitor.c``), in column order.
 
-    The recorder is preallocated for the whole episode (``n_max`` ticks), so it never grows and the bound
-    arrays stay valid; a dict lookup per column per tick is saved.
+    ("array", a): an array that keeps its identity across ticks (bound once); ("state", offset, size):
+    a slice of the tick's RobotState.packed; "time", "x_true", "tau", "leaf": the tick's own values.
     """
-    cols = rec.data
-    if any(len(a) < n_max for a in cols.values()):
-        raise ValueError(f"trace recorder holds fewer than the episode's {n_max} ticks")
-    c_time, c_x_task, c_v_task, c_x_true = cols["time"], cols["x_task"], cols["v_task"], cols["x_true"]
-    c_ff, c_robot, c_ext, c_true = cols["wrench_ff"], cols["wrench_robot"], cols["wrench_ext"], cols["wrench_contact_true"]
-    c_fres, c_k, c_tau = cols["f_res_z"], cols["stiffness"], cols["tau"]
-    c_state, c_z, c_leaf = cols["estimator_state"], cols["zscore"], cols["leaf"]
-
-    def write(state: Any, ctx: SkillContext, x_true: np.ndarray, tau: np.ndarray,
-              est: ContactStateEstimator, leaf: int) -> None:
-        i = rec.length
-        rec.length = i + 1
-        c_time[i] = state.time
-        c_x_task[i] = ctx.x_task
-        c_v_task[i] = ctx.v_task
-        c_x_true[i] = x_true
-        c_ff[i] = ctx.wrench_ff_task
-        c_robot[i] = ctx.wrench_robot_task
-        c_ext[i] = ctx.wrench_ext_task
-        c_true[i] = state.contact_wrench_true
-        c_fres[i] = ctx.residual_force_z
-        c_k[i] = ctx.command.stiffness
-        c_tau[i] = tau
-        c_state[i] = int(est.state)
-        c_z[i] = est.z
-        c_leaf[i] = leaf
-
-    return write
+    f_res = SCALARS["residual_force_z"]
+    sources: dict[str, tuple[Any, ...]] = {
+        "time": ("time",),
+        "x_task": ("array", ctx.x_task),
+        "v_task": ("array", ctx.v_task),
+        "x_true": ("x_true",),
+        "wrench_ff": ("array", ctx.wrench_ff_task),
+        "wrench_robot": ("array", ctx.wrench_robot_task),
+        "wrench_ext": ("array", ctx.wrench_ext_task),
+        "wrench_contact_true": ("state", *STATE_LAYOUT["contact_wrench_true"]),
+        "f_res_z": ("array", ctx.scalars[f_res:f_res + 1]),
+        "stiffness": ("array", ctx.command.stiffness),
+        "tau": ("tau",),
+        "estimator_state": ("array", estimator.outputs[OUTPUT_STATE:OUTPUT_STATE + 1]),
+        "zscore": ("array", estimator.outputs[OUTPUT_Z:OUTPUT_Z + 1]),
+        "leaf": ("leaf",),
+    }
+    if list(sources) != [c.name for c in TRACE_COLUMNS]:
+        raise RuntimeError("_trace_segments is out of step with TRACE_COLUMNS")
+    return tuple(sources.values())

@@ -30,19 +30,33 @@ class Column:
 
 
 class TraceRecorder:
-    """Preallocated columnar recorder: ``row()`` gives the arrays to write tick ``i`` into.
+    """Preallocated columnar recorder: one float64 table, one row per tick, columns side by side.
 
-    Growing is amortised (capacity doubles), so recording costs one array store per column per tick.
+    ``data[name]`` is the column's (writable) view into the table, ``table`` the whole block that a C
+    kernel may fill row by row (``length`` rows used). Integer columns are held as float64 (exact for
+    the codes traced) and get their declared dtype in :meth:`arrays`. Growing is amortised (capacity
+    doubles) and invalidates earlier views of the table.
     """
 
     def __init__(self, columns: list[Column], capacity: int = 16_384) -> None:
         self.columns = {c.name: c for c in columns}
+        self.width = sum(c.width for c in columns)
         self._capacity = max(int(capacity), 1)
-        self.data: dict[str, np.ndarray] = {
-            c.name: np.zeros((self._capacity, c.width) if c.width > 1 else self._capacity, dtype=c.dtype)
-            for c in columns
-        }
         self.length = 0
+        self._allocate(np.zeros((self._capacity, self.width)))
+
+    def _allocate(self, table: np.ndarray) -> None:
+        self.table = table
+        self.data: dict[str, np.ndarray] = {}
+        start = 0
+        for c in self.columns.values():
+            self.data[c.name] = table[:, start] if c.width == 1 else table[:, start:start + c.width]
+            start += c.width
+
+    @property
+    def capacity(self) -> int:
+        """Rows the table holds before it must grow."""
+        return self._capacity
 
     def next_index(self) -> int:
         """Reserve the next tick's row and return its index."""
@@ -54,14 +68,14 @@ class TraceRecorder:
 
     def _grow(self) -> None:
         self._capacity *= 2
-        for name, arr in self.data.items():
-            new = np.zeros((self._capacity,) + arr.shape[1:], dtype=arr.dtype)
-            new[: arr.shape[0]] = arr
-            self.data[name] = new
+        table = np.zeros((self._capacity, self.width))
+        table[: self.table.shape[0]] = self.table
+        self._allocate(table)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The recorded columns, trimmed to the number of ticks recorded (views, not copies)."""
-        return {name: arr[: self.length] for name, arr in self.data.items()}
+        """The recorded columns, trimmed to the ticks recorded, each a contiguous array of its dtype."""
+        return {name: np.ascontiguousarray(arr[: self.length], dtype=self.columns[name].dtype)
+                for name, arr in self.data.items()}
 
 
 @dataclass

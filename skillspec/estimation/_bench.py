@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -11,14 +12,37 @@ from skillspec.estimation.blackman import BlackmanFilter
 from skillspec.estimation.contact_state import ContactState, ContactStateEstimator
 
 
-def _per_update_us(fn, n: int) -> float:
-    t = time.perf_counter()
-    fn(n)
-    return (time.perf_counter() - t) / n * 1e6
+def _per_update_us(fn: Callable[[int], None], n: int, repeat: int = 3) -> float:
+    """Best of ``repeat`` runs of ``fn(n)``, in us per call (the machine may be shared)."""
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn(n)
+        best = min(best, time.perf_counter() - t)
+    return best / n * 1e6
 
 
-def main(n: int = 200_000) -> None:
-    """Print microseconds per update for the filter variants and each estimator state."""
+def _state_signals(state: ContactState, n: int, rng: np.random.Generator) -> tuple[list[float], ...]:
+    """Inputs (x_z m, v_z m/s, f_res_z N) that hold the default estimator in ``state`` for ``n`` ticks.
+
+    Reached by the signals themselves (no state forcing): noise about x_z0 = 0 keeps SEARCHING; 1 mm
+    past x_z0 with um noise is STUCK (below the sigma floor); a steady 10 mm/s descent after that is
+    UNSTUCK (z > 3, filtered v_z > v_ref = 0, force noise far below the local-maximum prominence).
+    """
+    x = 1e-6 * rng.standard_normal(n)
+    v = 1e-4 * rng.standard_normal(n)
+    f = 0.02 * rng.standard_normal(n)
+    if state is ContactState.UNSTUCK:
+        x = x + 1e-5 * np.arange(n)  # 10 mm/s at 1 kHz
+        v = v + 0.01
+    return x.tolist(), v.tolist(), f.tolist()
+
+
+def main(n: int = 200_000, estimator: type = ContactStateEstimator) -> None:
+    """Print microseconds per update for the filter variants and each estimator state.
+
+    ``estimator`` is the class timed (another implementation with the same API can be compared).
+    """
     rng = np.random.default_rng(0)
     x = (1e-6 * rng.standard_normal(n)).tolist()
     v = (1e-4 * rng.standard_normal(n)).tolist()
@@ -50,22 +74,35 @@ def main(n: int = 200_000) -> None:
     print(f"BlackmanFilter(50) scalar, numpy dot : {_per_update_us(scalar_filter, n):6.2f} us")
     print(f"pure-Python 50-tap FIR loop          : {_per_update_us(python_fir, n // 4):6.2f} us")
     print(f"BlackmanFilter(50, dim=3) + tolist   : {_per_update_us(three_channel_filter, n):6.2f} us")
-    for name, x0, force in (
-        ("SEARCHING", 0.0, None),
-        ("STUCK", -1e-3, None),
-        ("UNSTUCK (forced each tick)", -1e-3, ContactState.UNSTUCK),
-    ):
-        est = ContactStateEstimator()
+    warm = 1500  # fills the 1 s z-score window and arms Stuck -> Unstuck
+    for state, x0 in ((ContactState.SEARCHING, 0.0), (ContactState.STUCK, -1e-3), (ContactState.UNSTUCK, -1e-3)):
+        est = estimator()
         est.reset(x0)
+        pre = _state_signals(ContactState.STUCK if x0 else state, warm, rng)
+        for a, b, c in zip(*pre, strict=True):
+            est.update(a, b, c)
+        xs, vs, fs = _state_signals(state, n, rng)
 
-        def loop(m: int, est: ContactStateEstimator = est, force: ContactState | None = force) -> None:
+        def loop(m: int, est: ContactStateEstimator = est, xs: list = xs, vs: list = vs, fs: list = fs) -> None:
             u = est.update
             for i in range(m):
-                if force is not None:
-                    est.state = force
-                u(x[i], v[i], f[i])
+                u(xs[i], vs[i], fs[i])
 
-        print(f"ContactStateEstimator.update {name:<27}: {_per_update_us(loop, n):6.2f} us")
+        us = _per_update_us(loop, n)
+        stayed = est.state == state and (state is ContactState.UNSTUCK or len(est.events) <= 1)
+        note = "" if stayed else f"  (left {state.name}: now {est.state.name}, {len(est.events)} events)"
+        print(f"ContactStateEstimator.update {state.name:<10}: {us:6.2f} us{note}")
+
+    est = estimator()
+    est.reset(-1e-3)
+    est.update(0.0, 0.0, 0.0)
+
+    def read_state_z(m: int, est: ContactStateEstimator = est) -> None:
+        for _ in range(m):
+            est.state  # noqa: B018 (timing the attribute reads)
+            est.z  # noqa: B018
+
+    print(f"read est.state + est.z               : {_per_update_us(read_state_z, n):6.2f} us")
 
 
 if __name__ == "__main__":

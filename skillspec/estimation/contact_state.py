@@ -38,16 +38,55 @@ Interpretations of Algorithm 1 (see docs/estimation.md):
     Stuck is itself a z > 3 anomaly and would flip the state to Unstuck on the next tick, so T1 would
     mark the end of searching rather than a new unjamming.  ``z_rearm=math.inf`` gives the literal
     Algorithm 1.
+
+Implementation: the per-tick core (filter, z-score, local maximum, state machine) is the C kernel
+``_contact_state.c``, which follows :class:`~skillspec.estimation.blackman.BlackmanFilter` and
+:class:`~skillspec.estimation.zscore.MovingZScore` operation by operation (those two classes stay
+the readable references; the results are bit-identical to them with numpy's OpenBLAS on x86-64, see
+the FIR's comment in the C file, and the same on every machine).  :meth:`ContactStateEstimator.update` is one C call per tick;
+Python only builds a :class:`StateEvent` on a transition.  The per-tick values are written by the
+kernel into ``ContactStateEstimator.outputs``, a float64 array allocated once per estimator (views of
+it stay valid across :meth:`~ContactStateEstimator.reset`), laid out as :data:`OUTPUT_LAYOUT`:
+
+====  ===========  =====================================================================
+ 0    state        ContactState code (fixed index: other kernels read it every tick)
+ 1    z            last z-score, dimensionless (fixed index: other kernels read it)
+ 2    tick         update index (-1 before the first update)
+ 3    time         ``t0 + tick * dt``, s
+ 4    x_f          filtered x_z, m
+ 5    v_f          filtered v_z, m/s
+ 6    f_f          filtered f_res_z, N
+ 7    v_ref        m/s
+ 8    armed        1.0 / 0.0 (interpretation (g))
+ 9    peak_tick    update index of the last alignment's filtered force peak, or -1
+ 10   x_z0         m, NaN until recorded
+====  ===========  =====================================================================
 """
 
 from __future__ import annotations
 
 import math
 from enum import IntEnum
+from operator import attrgetter
 from typing import NamedTuple
 
-from skillspec.estimation.blackman import BlackmanFilter, WindowConvention
-from skillspec.estimation.zscore import MovingZScore
+import numpy as np
+
+from skillspec.estimation._contact_state import OUTPUT_LAYOUT as _KERNEL_OUTPUT_LAYOUT
+from skillspec.estimation._contact_state import OUTPUT_SIZE, ContactStateKernel
+from skillspec.estimation.blackman import WindowConvention, blackman_window, group_delay
+
+OUTPUT_LAYOUT: dict[str, int] = {
+    "state": 0, "z": 1, "tick": 2, "time": 3, "x_f": 4, "v_f": 5, "f_f": 6, "v_ref": 7, "armed": 8,
+    "peak_tick": 9, "x_z0": 10,
+}
+"""Index of each per-tick value in :attr:`ContactStateEstimator.outputs` (see the module docstring)."""
+OUTPUT_STATE: int = OUTPUT_LAYOUT["state"]
+"""``outputs[OUTPUT_STATE]``: ContactState code of the current state (float64)."""
+OUTPUT_Z: int = OUTPUT_LAYOUT["z"]
+"""``outputs[OUTPUT_Z]``: last z-score (dimensionless)."""
+if _KERNEL_OUTPUT_LAYOUT != OUTPUT_LAYOUT or OUTPUT_SIZE != len(OUTPUT_LAYOUT):
+    raise ImportError("skillspec.estimation._contact_state was built for another outputs layout: rebuild it")
 
 
 class ContactState(IntEnum):
@@ -72,10 +111,16 @@ _SEARCHING = ContactState.SEARCHING
 _STUCK = ContactState.STUCK
 _UNSTUCK = ContactState.UNSTUCK
 _ALIGNED = ContactState.ALIGNED
+_STATES = tuple(ContactState)
+
+
+def _kernel_value(name: str, doc: str) -> property:
+    """Read-only attribute served by the kernel's getter (a C call, no Python frame)."""
+    return property(attrgetter("_kernel." + name), doc=doc)
 
 
 class ContactStateEstimator:
-    """Algorithm 1 on Blackman-filtered signals, O(N) per tick (N = filter length).
+    """Algorithm 1 on Blackman-filtered signals, O(N) per tick (N = filter length), in a C kernel.
 
     Args:
         dt: tick period in s (1 kHz -> 0.001).
@@ -94,12 +139,27 @@ class ContactStateEstimator:
 
     Read-only attributes updated every tick (cheap to log): ``tick``, ``time`` (s), ``state``,
     ``z`` (last z-score; 0 while Searching, as Algorithm 1 initialises it), ``x_f`` (m), ``v_f``
-    (m/s), ``f_f`` (N) filtered inputs, ``v_ref`` (m/s), ``x_z0`` (m), ``peak_tick`` (update index
-    of the filtered force peak behind the last alignment, or -1), ``events`` (list of
+    (m/s), ``f_f`` (N) filtered inputs, ``v_ref`` (m/s), ``armed``, ``x_z0`` (m), ``peak_tick``
+    (update index of the filtered force peak behind the last alignment, or -1), ``events`` (list of
     :class:`StateEvent`), ``t1`` / ``t2`` (first Stuck->Unstuck / first Aligned event or None).
+    All of them are read-only: the kernel owns the state, and ``state`` (a plain attribute, set on
+    transitions only) is its mirror, so assigning it does not change the estimator.  ``outputs``
+    holds the per-tick values as float64 for C readers (layout :data:`OUTPUT_LAYOUT`:
+    ``outputs[0]`` is the state code, ``outputs[1]`` is z); it is never reallocated.
     """
 
     SNAPSHOT_FIELDS: tuple[str, ...] = ("tick", "time", "state", "z", "x_f", "v_f", "f_f", "v_ref")
+
+    tick = _kernel_value("tick", "Update index (0 = first update after reset; -1 before it).")
+    time = _kernel_value("time", "Time of the last update, ``t0 + tick * dt``, s.")
+    z = _kernel_value("z", "Last z-score of filtered x_z (dimensionless; 0 while Searching).")
+    x_f = _kernel_value("x_f", "Filtered x_z of the last update, m (NaN before the first).")
+    v_f = _kernel_value("v_f", "Filtered v_z of the last update, m/s (NaN before the first).")
+    f_f = _kernel_value("f_f", "Filtered f_res_z of the last update, N (NaN before the first).")
+    v_ref = _kernel_value("v_ref", "Velocity below which Unstuck / Aligned become Stuck, m/s.")
+    armed = _kernel_value("armed", "Whether Stuck -> Unstuck may fire (interpretation (g)).")
+    peak_tick = _kernel_value("peak_tick", "Update index of the last alignment's filtered force peak, or -1.")
+    x_z0 = _kernel_value("x_z0", "Reference depth x_z0 in m; None until recorded (see :meth:`reset`).")
 
     def __init__(
         self,
@@ -136,12 +196,16 @@ class ContactStateEstimator:
 
         window = max(2, round(window_s / dt))
         self._h: int = max(1, round(local_max_window / dt))
-        self._peak_len: int = 2 * self._h + 1
-        # One 3-channel filter (x_z, v_z, f_res_z): one numpy call per tick; measured on par with or
-        # slightly faster than three scalar filters (see _bench.py).
-        self._filt = BlackmanFilter(self.filter_n, 3, filter_convention)
-        self.filter_delay_s: float = self._filt.delay * self.dt
-        self._zs = MovingZScore(window, min_std=self.z_min_std)
+        weights = blackman_window(self.filter_n, filter_convention)  # validates n and the convention
+        self.filter_delay_s: float = group_delay(self.filter_n, filter_convention) * self.dt
+        if not self.z_min_std > 0.0:  # MovingZScore's check and message
+            raise ValueError(f"min_std must be > 0, got {self.z_min_std}")
+        self.outputs: np.ndarray = np.zeros(OUTPUT_SIZE)
+        self._kernel = ContactStateKernel(
+            weights, window, self._h, self.outputs, self.dt, self.epsilon, self.z_threshold, self.alpha,
+            self.z_min_std, self.v_ref_unstuck, self.z_rearm, self.local_max_prominence,
+        )
+        self._step = self._kernel.update  # bound once: update() is one C call per tick
         self.reset()
 
     # ------------------------------------------------------------------ lifecycle
@@ -155,23 +219,9 @@ class ContactStateEstimator:
         """
         if x_z0 is not None and not math.isfinite(x_z0):
             raise ValueError(f"x_z0 must be finite, got {x_z0!r}")
-        self.x_z0: float | None = None if x_z0 is None else float(x_z0)
         self.t0: float = float(t0)
-        self._filt.reset()
-        self._zs.reset()
-        self._peak_buf: list[float] = [0.0] * self._peak_len
-        self._peak_pos = 0
-        self._peak_count = 0
-        self.tick: int = -1
-        self.time: float = self.t0 - self.dt
-        self.state: ContactState = _SEARCHING
-        self.z: float = 0.0
-        self.x_f: float = math.nan
-        self.v_f: float = math.nan
-        self.f_f: float = math.nan
-        self.v_ref: float = self.v_ref_unstuck
-        self.peak_tick: int = -1
-        self.armed: bool = False  # see interpretation (g)
+        self._kernel.reset(math.nan if x_z0 is None else float(x_z0), self.t0)
+        self.state: ContactState = _SEARCHING  # changes only on transitions: a plain attribute
         self.events: list[StateEvent] = []
         self.t1: StateEvent | None = None
         self.t2: StateEvent | None = None
@@ -188,91 +238,32 @@ class ContactStateEstimator:
         Raises:
             ValueError: if any input is NaN or infinite (the estimator state is left unchanged).
         """
-        if not (math.isfinite(x_z) and math.isfinite(v_z) and math.isfinite(f_res_z)):
-            raise ValueError(
-                f"ContactStateEstimator.update: non-finite input at tick {self.tick + 1}: "
-                f"x_z={x_z!r} m, v_z={v_z!r} m/s, f_res_z={f_res_z!r} N"
-            )
-        k = self.tick + 1
-        self.tick = k
-        self.time = self.t0 + k * self.dt
-        xf, vf, ff = self._filt.update((x_z, v_z, f_res_z)).tolist()
-        self.x_f = xf
-        self.v_f = vf
-        self.f_f = ff
-        # Peak ring buffer is fed every tick so a peak just before Stuck->Unstuck is visible.
-        p = self._peak_pos
-        self._peak_buf[p] = ff
-        p += 1
-        self._peak_pos = 0 if p == self._peak_len else p
-        self._peak_count += 1
-
-        s = self.state
-        zs = self._zs
-        if s is _SEARCHING:
-            if self.x_z0 is None:
-                self.x_z0 = float(x_z)
-            if xf - self.x_z0 > self.epsilon:
-                self._transition(_STUCK)  # searching success
-                self.z = z = zs.score(xf)
-                self.armed = z <= self.z_rearm
-        else:
-            z = zs.score(xf)
-            self.z = z
-            if s is _STUCK:
-                if z > self.z_threshold and self.armed:
-                    self._transition(_UNSTUCK)
-                    self.v_ref = self.v_ref_unstuck
-                    if self._passed_local_max():  # the paper's nested test, same tick
-                        self._align(vf)
-                elif z <= self.z_rearm:
-                    self.armed = True
-            elif s is _UNSTUCK and self._passed_local_max():  # interpretation (a)
-                self._align(vf)
-            elif vf < self.v_ref:  # s is UNSTUCK or ALIGNED here: interpretation (b)
-                self._transition(_STUCK)
-                self.armed = z <= self.z_rearm
-        zs.push(xf)  # Algorithm 1: add x_z to the z-score buffer after scoring it
-        return self.state
+        code = self._step(x_z, v_z, f_res_z)
+        if code < 0:
+            return self.state
+        return self._transition(code)
 
     def snapshot(self) -> tuple[int, float, int, float, float, float, float, float]:
         """Per-tick values in :attr:`SNAPSHOT_FIELDS` order (plain numbers, for tracers)."""
-        return (self.tick, self.time, int(self.state), self.z, self.x_f, self.v_f, self.f_f, self.v_ref)
+        k = self._kernel
+        return (k.tick, k.time, int(self.state), k.z, k.x_f, k.v_f, k.f_f, k.v_ref)
 
     # ------------------------------------------------------------------ helpers
-    def _transition(self, to: ContactState) -> None:
-        ev = StateEvent(self.tick, self.time, self.state, to)
-        self.events.append(ev)
-        if self.t1 is None and ev.from_state is _STUCK and to is _UNSTUCK:
-            self.t1 = ev
-        if self.t2 is None and to is _ALIGNED:
-            self.t2 = ev
+    def _transition(self, code: int) -> ContactState:
+        """Record the transition(s) of this tick to state ``code`` (kernel transition code)."""
+        to = _STATES[code]
+        k = self._kernel
+        tick, time = k.tick, k.time
+        if self.state is _STUCK and to is _ALIGNED:  # nested test: Stuck -> Unstuck -> Aligned, one tick
+            self._record(StateEvent(tick, time, _STUCK, _UNSTUCK))
+            self.state = _UNSTUCK
+        self._record(StateEvent(tick, time, self.state, to))
         self.state = to
+        return to
 
-    def _align(self, vf: float) -> None:
-        self._transition(_ALIGNED)
-        self.v_ref = self.alpha * vf
-        self.peak_tick = self.tick - self._h
-
-    def _passed_local_max(self) -> bool:
-        """True if the filtered f_res_z sample h ticks ago is a local maximum (see (a))."""
-        n = self._peak_len
-        if self._peak_count < n:
-            return False
-        buf = self._peak_buf
-        h = self._h
-        pos = self._peak_pos  # oldest sample; newest is at pos - 1
-        cand = buf[(pos + h) % n]
-        prom = self.local_max_prominence
-        # Cheap reject first (most ticks): the newest sample has not fallen enough.
-        if buf[pos - 1] > cand - prom:
-            return False
-        seq = buf[pos:] + buf[:pos]  # oldest..newest, cand at index h
-        before = seq[:h]
-        after = seq[h + 1 :]
-        return (
-            cand >= max(before)
-            and cand > max(after)
-            and cand - min(before) >= prom
-            and cand - min(after) >= prom
-        )
+    def _record(self, ev: StateEvent) -> None:
+        self.events.append(ev)
+        if self.t1 is None and ev.from_state is _STUCK and ev.to_state is _UNSTUCK:
+            self.t1 = ev
+        if self.t2 is None and ev.to_state is _ALIGNED:
+            self.t2 = ev

@@ -7,13 +7,16 @@ leaf reads the same consistent task-frame quantities and none recomputes them.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from skillspec.backends.base import RobotState
+from skillspec.backends.base import STATE_LAYOUT, STATE_SIZE, RobotState
+from skillspec.control._impedance_kernel import COMMAND_LAYOUT, COMMAND_SIZE
 from skillspec.control.command import ImpedanceCommand
 from skillspec.estimation import ContactStateEstimator
+from skillspec.primitives._context_kernel import SCALARS, SCALARS_SIZE, ContextKernel
+
+_DEPTH, _V_Z, _F_RES_Z = SCALARS["depth"], SCALARS["v_z"], SCALARS["residual_force_z"]
+_AXIAL_FORCE, _FORCE_NORM = SCALARS["axial_contact_force"], SCALARS["contact_force_norm"]
 
 
 class SkillContext:
@@ -56,14 +59,24 @@ class SkillContext:
         self.wrench_ext_task_filtered = np.zeros(6)
         self.wrench_robot_task = np.zeros(6)
         self.wrench_ff_task = np.zeros(6)
+        self.scalars = np.zeros(SCALARS_SIZE)
+        """Per-tick scalars written by observe (layout ``SCALARS``; other kernels may bind it)."""
         self.insertion_start: float | None = None
-        # per-tick scratch: observe() and command_task() write in place (1 kHz, no allocations)
-        self._tcp_to_task = np.zeros((3, 3))
-        self._dp = np.zeros(3)
-        self._dw = np.zeros(6)
-        self._p3 = np.zeros(3)
         self.success_depth = 0.0
         """depth that counts as inserted for the task, m (set by the episode from the task)"""
+        # The per-tick arithmetic runs in C (_context_kernel.c) on these arrays, written in place: they
+        # keep their identity across ticks, so readers that need an old value copy it.
+        views = (self.x_task, self.v_task, self.wrench_ext_task, self.wrench_ext_task_filtered,
+                 self.wrench_robot_task, self.wrench_ff_task, self.scalars, self.command.packed,
+                 self.tool_rotation_d)
+        st, cmd = STATE_LAYOUT, COMMAND_LAYOUT
+        self._kernel = ContextKernel(
+            self.task_rotation, self.task_origin, self._force_alpha, views,
+            (STATE_SIZE, st["ee_position"][0], st["ee_rotation"][0], st["ee_twist"][0], st["wrench_ext_hat"][0]),
+            (COMMAND_SIZE, cmd["position_d"][0], cmd["rotation_d"][0], cmd["stiffness"][0], cmd["wrench_ff"][0]),
+        )
+        self._observe = self._kernel.observe
+        self._command_task = self._kernel.command_task
 
     # -- per tick, called by the episode loop ------------------------------------------------------
     def observe(self, state: RobotState, wrench_robot_tcp: np.ndarray) -> None:
@@ -73,29 +86,19 @@ class SkillContext:
             state: the backend's measured state.
             wrench_robot_tcp: F_r, tau_r of Eq. 8 in the TCP (body) frame (6,), N, Nm.
         """
-        # In place, but the same numpy/BLAS call per product as the plain expressions (bit-identical
-        # results; the contact episodes are sensitive to the last bit). x_task, v_task and the wrenches
-        # keep their identity across ticks: readers that need an old value copy it.
-        rt = self._rot_t
-        tcp_to_task = np.dot(rt, state.ee_rotation, out=self._tcp_to_task)
         self.state = state
         self.time = state.time
-        np.dot(rt, np.subtract(state.ee_position, self.task_origin, out=self._dp), out=self.x_task)
-        np.dot(rt, state.ee_twist[:3], out=self.v_task)
-        w = state.wrench_ext_hat
-        we, wf, wr = self.wrench_ext_task, self.wrench_ext_task_filtered, self.wrench_robot_task
-        np.dot(rt, w[:3], out=we[:3])
-        np.dot(rt, w[3:], out=we[3:])
-        dw = np.subtract(we, wf, out=self._dw)
-        dw *= self._force_alpha
-        wf += dw
-        np.dot(tcp_to_task, wrench_robot_tcp[:3], out=wr[:3])
-        np.dot(tcp_to_task, wrench_robot_tcp[3:], out=wr[3:])
+        self._observe(state.packed, wrench_robot_tcp)
 
     @property
     def depth(self) -> float:
         """Insertion depth x_z of the TCP below the hole's top surface, m."""
-        return float(self.x_task[2])
+        return float(self.scalars[_DEPTH])
+
+    @property
+    def v_z(self) -> float:
+        """TCP velocity along the insertion axis, m/s (> 0 into the hole)."""
+        return float(self.scalars[_V_Z])
 
     @property
     def axial_contact_force(self) -> float:
@@ -104,13 +107,12 @@ class SkillContext:
         The estimated external wrench is the force the environment exerts on the TCP, so a surface
         resisting the insertion gives a negative task-z component. Low-pass filtered (``force_filter_tau``).
         """
-        return float(-self.wrench_ext_task_filtered[2])
+        return float(self.scalars[_AXIAL_FORCE])
 
     @property
     def contact_force_norm(self) -> float:
         """Norm of the low-pass filtered external force, N (what the force limit watches)."""
-        f = self.wrench_ext_task_filtered[:3]
-        return math.sqrt(f.dot(f))  # = np.linalg.norm for a 1-D array, bit for bit, 3x cheaper
+        return float(self.scalars[_FORCE_NORM])
 
     @property
     def residual_force_z(self) -> float:
@@ -119,7 +121,7 @@ class SkillContext:
         F_ext of Eq. 9 is the force the peg exerts on the environment, i.e. minus ``wrench_ext_task``
         (the environment's force on the TCP), so f_res is the net axial force on the peg.
         """
-        return float(self.wrench_robot_task[2] + self.wrench_ext_task[2])
+        return float(self.scalars[_F_RES_Z])
 
     # -- written by primitives ---------------------------------------------------------------------
     def command_task(self, position_task: np.ndarray, stiffness_translational: float,
@@ -132,20 +134,7 @@ class SkillContext:
             stiffness_rotational: isotropic K for rx, ry, rz, Nm/rad.
             wrench_ff_task: feed-forward wrench in the task frame (6,), N, Nm; None means zero.
         """
-        cmd = self.command
-        rot = self.task_rotation
-        np.add(self.task_origin, np.dot(rot, position_task, out=self._p3), out=cmd.position_d)
-        cmd.rotation_d[:] = self.tool_rotation_d
-        cmd.stiffness[:3] = stiffness_translational
-        cmd.stiffness[3:] = stiffness_rotational
-        if wrench_ff_task is None:
-            self.wrench_ff_task[:] = 0.0
-            cmd.wrench_ff[:] = 0.0
-        else:
-            self.wrench_ff_task[:] = wrench_ff_task
-            ff = cmd.wrench_ff
-            np.dot(rot, wrench_ff_task[:3], out=ff[:3])
-            np.dot(rot, wrench_ff_task[3:], out=ff[3:])
+        self._command_task(position_task, stiffness_translational, stiffness_rotational, wrench_ff_task)
 
     def desired_position_task(self) -> np.ndarray:
         """The current set-point x_d in the task frame (3,), m."""

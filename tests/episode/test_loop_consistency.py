@@ -1,8 +1,8 @@
-"""The optimised 1 kHz loop computes exactly what the plain expressions compute.
+"""The 1 kHz loop's C kernels compute what the plain numpy formulas compute, and neither tracing nor
+the instrument hook changes an episode.
 
-The contact episodes amplify last-bit differences (a 2e-16 relative change of the torques moves the
-traces by more than 1e-9 relative within a few seconds), so the hot path's in-place rewrites must be
-bit-identical to the readable formulas, and neither tracing nor the instrument hook may change an episode.
+The kernels sum in another order than numpy/BLAS, so they agree with the formulas to rounding
+(1e-12 relative), not bit for bit; an episode itself is deterministic (same inputs, same trace).
 """
 
 from __future__ import annotations
@@ -20,6 +20,10 @@ from skillspec.estimation import ContactStateEstimator
 from skillspec.primitives.context import SkillContext
 from skillspec.primitives.wiggle import lissajous_wrench
 from skillspec.spec.task import load_task
+
+
+def assert_close(actual, desired) -> None:
+    np.testing.assert_allclose(actual, desired, rtol=1e-12, atol=1e-12)
 
 ROOT = Path(__file__).resolve().parents[2]
 BT = ROOT / "skills" / "insertion_bt.yaml"
@@ -51,7 +55,7 @@ def test_trace_and_instrument_do_not_change_the_episode() -> None:
         np.testing.assert_array_equal(hooked.trace[name], column, err_msg=name)
     assert set(calls) == set(SECTIONS)
     assert plain.outcome == "timeout"  # 2 s is too short to insert: every tick also stepped
-    assert calls["backend"] == calls["trace"] == plain.ticks
+    assert calls["backend"] == calls["monitor"] == plain.ticks
 
 
 def test_context_observe_equals_the_plain_formulas() -> None:
@@ -69,17 +73,17 @@ def test_context_observe_equals_the_plain_formulas() -> None:
         ext = np.concatenate([rt @ s.wrench_ext_hat[:3], rt @ s.wrench_ext_hat[3:]])
         filtered = filtered + ctx._force_alpha * (ext - filtered)
         tcp_to_task = rt @ s.ee_rotation
-        np.testing.assert_array_equal(ctx.x_task, rt @ (s.ee_position - frame[:3, 3]))
-        np.testing.assert_array_equal(ctx.v_task, rt @ s.ee_twist[:3])
-        np.testing.assert_array_equal(ctx.wrench_ext_task, ext)
-        np.testing.assert_array_equal(ctx.wrench_ext_task_filtered, filtered)
-        np.testing.assert_array_equal(ctx.wrench_robot_task[:3], tcp_to_task @ w_tcp[:3])
-        np.testing.assert_array_equal(ctx.wrench_robot_task[3:], tcp_to_task @ w_tcp[3:])
-        assert ctx.contact_force_norm == float(np.linalg.norm(filtered[:3]))
+        assert_close(ctx.x_task, rt @ (s.ee_position - frame[:3, 3]))
+        assert_close(ctx.v_task, rt @ s.ee_twist[:3])
+        assert_close(ctx.wrench_ext_task, ext)
+        assert_close(ctx.wrench_ext_task_filtered, filtered)
+        assert_close(ctx.wrench_robot_task[:3], tcp_to_task @ w_tcp[:3])
+        assert_close(ctx.wrench_robot_task[3:], tcp_to_task @ w_tcp[3:])
+        assert_close(ctx.contact_force_norm, np.linalg.norm(filtered[:3]))
         p, ff = rng.normal(size=3), rng.normal(size=6)
         ctx.command_task(p, 500.0, 20.0, ff)
-        np.testing.assert_array_equal(ctx.command.position_d, frame[:3, 3] + frame[:3, :3] @ p)
-        np.testing.assert_array_equal(ctx.command.wrench_ff[3:], frame[:3, :3] @ ff[3:])
+        assert_close(ctx.command.position_d, frame[:3, 3] + frame[:3, :3] @ p)
+        assert_close(ctx.command.wrench_ff[3:], frame[:3, :3] @ ff[3:])
 
 
 def test_lissajous_in_place_equals_the_formula() -> None:
@@ -87,7 +91,7 @@ def test_lissajous_in_place_equals_the_formula() -> None:
     a, f, ph = rng.uniform(0.1, 5, 5), rng.uniform(0.1, 2, 5), rng.uniform(0, 6, 5)
     for t in rng.uniform(0, 30, 20):
         s = a * np.sin(2.0 * np.pi * f * t + ph)
-        np.testing.assert_array_equal(lissajous_wrench(t, a, f, ph, 4.9), [s[0], s[1], 4.9, *s[2:]])
+        assert_close(lissajous_wrench(t, a, f, ph, 4.9), [s[0], s[1], 4.9, *s[2:]])
 
 
 @pytest.fixture(scope="module")
