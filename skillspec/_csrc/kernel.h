@@ -114,4 +114,18 @@ static inline void ss_log3(const double *r, double *w) {
     }
 }
 
+/* A new module holding one extension type under `name` (PyInit boilerplate of every kernel). */
+static inline PyObject *ss_module_with_type(PyModuleDef *def, PyTypeObject *type, const char *name) {
+    if (PyType_Ready(type) < 0) return NULL;
+    PyObject *m = PyModule_Create(def);
+    if (!m) return NULL;
+    Py_INCREF(type);
+    if (PyModule_AddObject(m, name, (PyObject *)type) < 0) {
+        Py_DECREF(type);
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}
+
 #endif

@@ -327,15 +327,8 @@ static struct PyModuleDef module = {
 };
 
 PyMODINIT_FUNC PyInit__franka_step(void) {
-    if (PyType_Ready(&StepKernelType) < 0) return NULL;
-    PyObject *m = PyModule_Create(&module);
+    PyObject *m = ss_module_with_type(&module, &StepKernelType, "StepKernel");
     if (!m) return NULL;
-    Py_INCREF(&StepKernelType);
-    if (PyModule_AddObject(m, "StepKernel", (PyObject *)&StepKernelType) < 0) {
-        Py_DECREF(&StepKernelType);
-        Py_DECREF(m);
-        return NULL;
-    }
     PyObject *layout = Py_BuildValue("{s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii)}",
         "q", ST_Q, NV, "dq", ST_DQ, NV, "tau_J", ST_TAU_J, NV, "tau_cmd", ST_TAU_CMD, NV,
         "ee_position", ST_EE_POSITION, 3, "ee_rotation", ST_EE_ROTATION, 9, "ee_twist", ST_EE_TWIST, 6,

@@ -229,15 +229,8 @@ static struct PyModuleDef module = {
 };
 
 PyMODINIT_FUNC PyInit__impedance_kernel(void) {
-    if (PyType_Ready(&KernelType) < 0) return NULL;
-    PyObject *m = PyModule_Create(&module);
+    PyObject *m = ss_module_with_type(&module, &KernelType, "ImpedanceKernel");
     if (!m) return NULL;
-    Py_INCREF(&KernelType);
-    if (PyModule_AddObject(m, "ImpedanceKernel", (PyObject *)&KernelType) < 0) {
-        Py_DECREF(&KernelType);
-        Py_DECREF(m);
-        return NULL;
-    }
     PyObject *layout = Py_BuildValue("{s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii),s:(ii)}",
         "position_d", CMD_POSITION, 3, "rotation_d", CMD_ROTATION, 9, "velocity_d", CMD_VELOCITY, 6,
         "stiffness", CMD_STIFFNESS, 6, "damping", CMD_DAMPING, 6, "wrench_ff", CMD_WRENCH_FF, 6,

@@ -262,14 +262,7 @@ static struct PyModuleDef module = {
 };
 
 PyMODINIT_FUNC PyInit__monitor(void) {
-    if (PyType_Ready(&MonitorType) < 0) return NULL;
-    PyObject *m = PyModule_Create(&module);
+    PyObject *m = ss_module_with_type(&module, &MonitorType, "EpisodeMonitor");
     if (!m) return NULL;
-    Py_INCREF(&MonitorType);
-    if (PyModule_AddObject(m, "EpisodeMonitor", (PyObject *)&MonitorType) < 0) {
-        Py_DECREF(&MonitorType);
-        Py_DECREF(m);
-        return NULL;
-    }
     return m;
 }

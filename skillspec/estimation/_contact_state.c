@@ -472,15 +472,8 @@ PyMODINIT_FUNC PyInit__contact_state(void) {
     __builtin_cpu_init();
     if (__builtin_cpu_supports("fma")) fir3 = fir3_fma;
 #endif
-    if (PyType_Ready(&KernelType) < 0) return NULL;
-    PyObject *m = PyModule_Create(&module);
+    PyObject *m = ss_module_with_type(&module, &KernelType, "ContactStateKernel");
     if (!m) return NULL;
-    Py_INCREF(&KernelType);
-    if (PyModule_AddObject(m, "ContactStateKernel", (PyObject *)&KernelType) < 0) {
-        Py_DECREF(&KernelType);
-        Py_DECREF(m);
-        return NULL;
-    }
     PyObject *layout = Py_BuildValue("{s:i,s:i,s:i,s:i,s:i,s:i,s:i,s:i,s:i,s:i,s:i}",
         "state", OUT_STATE, "z", OUT_Z, "tick", OUT_TICK, "time", OUT_TIME, "x_f", OUT_X_F, "v_f", OUT_V_F,
         "f_f", OUT_F_F, "v_ref", OUT_V_REF, "armed", OUT_ARMED, "peak_tick", OUT_PEAK_TICK, "x_z0", OUT_X_Z0);

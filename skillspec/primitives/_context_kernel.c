@@ -167,15 +167,8 @@ static struct PyModuleDef module = {
 };
 
 PyMODINIT_FUNC PyInit__context_kernel(void) {
-    if (PyType_Ready(&ContextKernelType) < 0) return NULL;
-    PyObject *m = PyModule_Create(&module);
+    PyObject *m = ss_module_with_type(&module, &ContextKernelType, "ContextKernel");
     if (!m) return NULL;
-    Py_INCREF(&ContextKernelType);
-    if (PyModule_AddObject(m, "ContextKernel", (PyObject *)&ContextKernelType) < 0) {
-        Py_DECREF(&ContextKernelType);
-        Py_DECREF(m);
-        return NULL;
-    }
     PyObject *layout = Py_BuildValue("{s:i,s:i,s:i,s:i,s:i}", "depth", SC_DEPTH, "v_z", SC_V_Z,
                                      "residual_force_z", SC_F_RES_Z, "axial_contact_force", SC_AXIAL_FORCE,
                                      "contact_force_norm", SC_FORCE_NORM);
