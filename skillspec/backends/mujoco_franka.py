@@ -382,10 +382,13 @@ class MujocoFrankaBackend:
         Raises:
             SimulationDiverged: non-finite torque or state, absurd joint speed, or a MuJoCo auto-reset.
         """
+        kernel = self._kernel
+        if kernel is None:
+            raise RuntimeError("call reset(task, seed) before step(tau)")
         d = self._c.data
         t_expected = d.time + self.dt
-        tau = np.asarray(tau, dtype=float)
-        status = self._kernel.step(tau, d.ncon)
+        tau = np.ascontiguousarray(tau, dtype=float)
+        status = kernel.step(tau, d.ncon)
         self._steps += 1
         if status == _STEP_NONFINITE_TORQUE:
             raise SimulationDiverged(f"non-finite torque command at t = {d.time:.3f} s: {tau}")

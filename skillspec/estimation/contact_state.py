@@ -20,7 +20,8 @@ Interpretations of Algorithm 1 (see docs/estimation.md):
     that tick *and* on every later tick while Unstuck.  A local maximum is detected causally on the
     filtered force: the sample ``h`` ticks ago (``h = local_max_window / dt``) is the maximum of the
     last ``2h + 1`` samples, and the signal rose by at least ``local_max_prominence`` over the ``h``
-    samples before it and fell by at least as much over the ``h`` samples after it.  Detection thus
+    samples before it and fell by at least as much over the ``h`` samples after it, down to the newest
+    sample (which must itself lie at least the prominence below the peak).  Detection thus
     lags the filtered peak by ``h`` ticks (and the raw peak by ``h`` + the filter delay).
 (b) "v < v_ref" is tested in Unstuck and Aligned (s != Stuck), as in the pseudocode.
 (c) Searching -> Stuck when filtered x_z - x_z0 > epsilon, x_z0 being the raw x_z given to

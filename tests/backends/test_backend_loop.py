@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from skillspec.backends.base import RobotState
+from skillspec.backends.base import STATE_LAYOUT, RobotState
 from skillspec.backends.mujoco_franka import TORQUE_LIMIT, MujocoFrankaBackend, SimulationDiverged
 from skillspec.control.impedance import CartesianImpedanceController
 from skillspec.spec.task import load_task
@@ -89,3 +89,23 @@ def test_state_arrays_are_snapshots(backend: MujocoFrankaBackend) -> None:
     backend.step(s1.tau_cmd)
     np.testing.assert_array_equal(s0.q, q0)  # later steps do not mutate returned states
     assert s1.time == pytest.approx(backend.dt)
+
+
+def test_step_checks_its_input(backend: MujocoFrankaBackend) -> None:
+    with pytest.raises(RuntimeError, match="reset"):
+        MujocoFrankaBackend().step(np.zeros(7))
+    s = backend.reset(TASK, 0)
+    with pytest.raises(ValueError, match="tau: expected 7 float64 values"):
+        backend.step(np.zeros(6))
+    state = backend.step(list(s.tau_cmd))  # any array-like of 7 numbers
+    assert state.time == pytest.approx(backend.dt)
+
+
+def test_state_is_a_view_of_its_own_packed_array(backend: MujocoFrankaBackend) -> None:
+    s0 = backend.reset(TASK, 0)
+    s1 = backend.step(s0.tau_cmd)
+    assert s0.packed is not s1.packed and not np.shares_memory(s0.packed, s1.packed)
+    for name, (start, size) in STATE_LAYOUT.items():
+        np.testing.assert_array_equal(np.ravel(getattr(s1, name)), s1.packed[start:start + size])
+    np.testing.assert_array_equal(s1.q, backend.data.qpos[:7])
+    np.testing.assert_array_equal(s1.ee_rotation, backend.data.site_xmat[backend.compiled.tcp_site].reshape(3, 3))
