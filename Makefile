@@ -26,7 +26,7 @@ demo: $(KERNELS)
 	$(BIN)/skillspec run skills/runs/bt_object_a.yaml --out runs/demo
 
 test: $(KERNELS)
-	$(BIN)/python -m pytest -n 2 -q
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -q
 
 lint: $(KERNELS)
 	$(BIN)/ruff check skillspec tests benchmarks

@@ -13,6 +13,21 @@ from skillspec.cli.output import UsageError, console
 
 _RANGE = re.compile(r"^(\d+):(\d+)$")
 
+#: --executor / --ray-address, shared by batch and tune
+ExecutorOption = Annotated[str, typer.Option(
+    help="Where episodes run: 'process' (local worker processes) or 'ray' (needs the ray extra).")]
+RayAddressOption = Annotated[str | None, typer.Option(
+    help="Ray cluster to join, e.g. 'auto' after `ray start --head`; default: a local Ray instance with "
+    "--workers CPUs.")]
+
+
+def check_executor(name: str) -> None:
+    """Refuse an unknown --executor before any work starts."""
+    from skillspec.experiments.executors import EXECUTORS
+
+    if name not in EXECUTORS:
+        raise UsageError(f"--executor {name!r}: choose one of {', '.join(EXECUTORS)}")
+
 
 def parse_seeds(text: str) -> list[int]:
     """``"0:20"`` -> 0..19; ``"3,5,8"`` -> [3, 5, 8]."""
@@ -46,6 +61,8 @@ def batch(
     param_spread: Annotated[float, typer.Option(
         min=0.0, help="Std of the parameter samples as a fraction of each box width.")] = 0.1,
     param_seed: Annotated[int, typer.Option(min=0, help="Seed of the parameter sampler.")] = 0,
+    executor: ExecutorOption = "process",
+    ray_address: RayAddressOption = None,
 ) -> None:
     """Run every skill on every task for every seed; print success rate and mean times per group.
 
@@ -53,8 +70,10 @@ def batch(
     """
     from skillspec.compiler import load_skill
     from skillspec.experiments.batch import EpisodeJob, run_batch, sampled_parameters, summarize
+    from skillspec.experiments.executors import RayUnavailable, open_executor
     from skillspec.spec.task import load_task
 
+    check_executor(executor)
     params = parse_overrides(set_ or [])
     for path in skills:
         if not path.is_file():
@@ -83,7 +102,10 @@ def batch(
                       f"{record['outcome']} in {record['t_exe']:.2f} s", markup=False)
 
     try:
-        records = run_batch(jobs, out, workers=workers, on_result=progress)
+        with open_executor(executor, workers, ray_address) as pool:
+            records = run_batch(jobs, out, on_result=progress, executor=pool)
+    except RayUnavailable as exc:
+        raise UsageError(str(exc)) from None
     except KeyboardInterrupt:
         console.print(f"interrupted: finished episodes are saved in {out}; run again to continue", markup=False)
         raise typer.Exit(130) from None

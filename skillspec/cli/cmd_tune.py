@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from skillspec.cli.cmd_batch import ExecutorOption, RayAddressOption, check_executor
 from skillspec.cli.cmd_run import check_task_file
 from skillspec.cli.output import UsageError, console
 
@@ -24,18 +25,22 @@ def tune(
     t_max: Annotated[float | None, typer.Option("--t-max", min=0.001, help="Time limit per episode, s.")] = None,
     min_sigma: Annotated[float, typer.Option(
         min=0.0, help="Floor on each std as a fraction of its box width (avoids premature collapse).")] = 0.01,
+    executor: ExecutorOption = "process",
+    ray_address: RayAddressOption = None,
 ) -> None:
     """Tune the skill with PI^BB (paper Eq. 10-16); print a line per episode and per update.
 
     Writes checkpoint.json, rollouts.jsonl, episodes.jsonl and best.yaml (a run config) into --out.
     Interrupt with Ctrl-C at any time and run the same command again to continue.
     """
+    from skillspec.experiments.executors import RayUnavailable
     from skillspec.learning.tuner import TuneError, UpdateSummary
     from skillspec.learning.tuner import tune as run_tuner
 
     if not skill.is_file():
         raise UsageError(f"{skill}: no such file")
     check_task_file(task)
+    check_executor(executor)
     if sigma <= 0:
         raise UsageError("--sigma must be > 0")
     if out.exists() and not out.is_dir():
@@ -54,8 +59,9 @@ def tune(
 
     try:
         result = run_tuner(skill, task, updates, samples, sigma, seed, workers, out, t_max=t_max,
-                           min_sigma_fraction=min_sigma, on_rollout=on_rollout, on_update=on_update)
-    except TuneError as exc:  # includes a checkpoint made with other settings
+                           min_sigma_fraction=min_sigma, executor=executor, ray_address=ray_address,
+                           on_rollout=on_rollout, on_update=on_update)
+    except (TuneError, RayUnavailable) as exc:  # TuneError includes a checkpoint made with other settings
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:
         console.print(f"interrupted: finished episodes are saved in {out}; resume with the same --out "

@@ -22,14 +22,15 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from skillspec.experiments.batch import EpisodeJob, ignore_sigint, load_results, run_batch
+from skillspec.experiments.batch import EpisodeJob, load_results, run_batch
+from skillspec.experiments.executors import open_executor
 from skillspec.learning.parameters import ParameterSpace
 from skillspec.learning.pibb import PIBB
 
@@ -95,6 +96,7 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
          sigma_fraction: float = 0.1, seed: int = 0, workers: int | None = None,
          checkpoint_dir: str | Path = "runs/tune", *, t_max: float | None = None, c: float = 10.0,
          gamma: float = 0.9, min_sigma_fraction: float = 0.01,
+         executor: str = "process", ray_address: str | None = None,
          on_rollout: RolloutCallback | None = None,
          on_update: Callable[[UpdateSummary], None] | None = None) -> TuneResult:
     """Run PI^BB for ``updates`` updates of ``n_samples`` episodes each; resume from ``checkpoint_dir``.
@@ -110,6 +112,9 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
         t_max: episode time limit, s (None: the skill's failure.timeout); also t_max of Eq. 11.
         c, gamma: PI^BB eliteness (Eq. 13) and covariance decay (Eq. 16); the paper uses 10 and 0.9.
         min_sigma_fraction: floor on each std as a fraction of its box width (see :class:`PIBB`).
+        executor: where episodes run, ``"process"`` (local worker processes) or ``"ray"`` (see
+            :mod:`skillspec.experiments.executors`); results do not depend on it.
+        ray_address: Ray cluster to join (None: start a local Ray instance with ``workers`` CPUs).
         on_rollout: progress callback per episode run now (episodes reused from the directory are silent).
         on_update: called with each update's :class:`UpdateSummary`, and with the final mean's.
 
@@ -118,6 +123,7 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
         CheckpointMismatch: ``checkpoint_dir`` holds a run with different settings.
         TuneError: bad numbers (updates < 0, n_samples < 2, ...), no learnable parameters.
         KeyboardInterrupt: propagated after finished episodes are saved; call again to resume.
+        RayUnavailable: ``executor="ray"`` but Ray is not installed or not reachable.
     """
     from skillspec.compiler import load_skill
     from skillspec.spec.task import load_task
@@ -162,7 +168,7 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
                           space.parameter_values(vector), t_max)
 
     def evaluate(update: int, labelled: list[tuple[str, int | None, np.ndarray]],
-                 pool: ProcessPoolExecutor) -> list[dict[str, Any]]:
+                 pool: Executor) -> list[dict[str, Any]]:
         jobs = [job(x, update, 0 if k is None else k + 1) for _, k, x in labelled]
         labels = {j.key: name for j, (name, _, _) in zip(jobs, labelled, strict=True)}
         records = run_batch(jobs, out / EPISODES, executor=pool, on_result=None if on_rollout is None else
@@ -171,7 +177,7 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
                 for (name, k, x), r in zip(labelled, records, strict=True)]
 
     n_workers = max(1, min(workers or os.cpu_count() or 1, n_samples + 1))
-    with ProcessPoolExecutor(n_workers, initializer=ignore_sigint) as pool:
+    with open_executor(executor, n_workers, ray_address) as pool:
         for update in range(done, updates):
             samples = opt.ask()
             rows = evaluate(update, [("mean", None, opt.mean.copy()),

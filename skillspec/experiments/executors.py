@@ -1,0 +1,118 @@
+"""Where episodes run: local worker processes, or a Ray cluster (the optional ``ray`` extra).
+
+Both are :class:`concurrent.futures.Executor` s, so :func:`skillspec.experiments.batch.run_batch` and the
+tuner treat them alike: ``submit(run_job, job)`` returns a future of the episode record. An episode is a
+pure function of its job, so it may run in any process that has skillspec installed and can read the
+skill and task files.
+
+Ray: ``address=None`` starts a local Ray instance with ``workers`` CPUs for the duration of the run;
+``"auto"`` or ``"ray://host:10001"`` connects to a running cluster (``ray start --head`` on one machine,
+``ray start --address=...`` on the others). Each task runs in the driver's working directory when that
+directory exists on the node, so relative file paths resolve as they do locally; on other machines,
+keep the project at the same path (or on a shared file system).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from typing import Any
+
+from skillspec.experiments.batch import ignore_sigint
+
+EXECUTORS = ("process", "ray")
+
+
+class RayUnavailable(RuntimeError):
+    """Ray was asked for but is not installed or cannot start/connect."""
+
+
+def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """``workers`` local processes (default: CPU count) that leave Ctrl-C to the main process."""
+    return ProcessPoolExecutor(max(1, workers or os.cpu_count() or 1), initializer=ignore_sigint)
+
+
+def _call_in(cwd: str, fn: Callable[..., Any], *args: Any) -> Any:
+    """Run ``fn(*args)`` in ``cwd`` when the node has it (relative skill/task paths then resolve)."""
+    if os.path.isdir(cwd):
+        os.chdir(cwd)
+    return fn(*args)
+
+
+class RayExecutor(Executor):
+    """A concurrent.futures Executor whose calls are Ray tasks (one CPU each).
+
+    Args:
+        address: Ray cluster address; None starts a local instance (shut down again by
+            :meth:`shutdown`), ``"auto"`` joins the cluster started with ``ray start``.
+        workers: CPUs of the local instance (default: all); ignored when joining a cluster.
+
+    Raises:
+        RayUnavailable: Ray is not installed, or the cluster cannot be started or reached.
+    """
+
+    def __init__(self, address: str | None = None, workers: int | None = None) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise RayUnavailable("Ray is not installed: pip install 'skillspec[ray]' (or use the local "
+                                 "process pool)") from None
+        self._ray = ray
+        self._started = False
+        if not ray.is_initialized():
+            try:
+                if address is None:
+                    ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                             configure_logging=False)
+                else:
+                    ray.init(address=address, log_to_driver=False, configure_logging=False)
+            except Exception as exc:  # ConnectionError, RuntimeError, ...: all mean "no cluster"
+                where = "a local Ray instance" if address is None else f"the Ray cluster at {address!r}"
+                raise RayUnavailable(f"could not start/connect to {where}: {exc}") from None
+            self._started = True
+        self._task = ray.remote(num_cpus=1)(_call_in)
+        self._refs: dict[Future, Any] = {}
+        self._cwd = os.getcwd()
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        """Run ``fn(*args)`` as a Ray task; the returned future completes with its result."""
+        if kwargs:
+            raise TypeError("RayExecutor.submit takes positional arguments only")
+        ref = self._task.remote(self._cwd, fn, *args)
+        future = ref.future()
+        self._refs[future] = ref
+        future.add_done_callback(self._forget)
+        return future
+
+    def _forget(self, future: Future) -> None:
+        if not future.cancelled():  # a cancelled future keeps its ref: shutdown() cancels the Ray task
+            self._refs.pop(future, None)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """Cancel unfinished tasks if asked, and stop the local instance this executor started."""
+        if cancel_futures:
+            for future, ref in list(self._refs.items()):
+                future.cancel()
+                self._ray.cancel(ref, force=True)
+        if self._started and self._ray.is_initialized():
+            self._ray.shutdown()
+            self._started = False
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> bool:
+        self.shutdown(cancel_futures=exc_type is not None)
+        return False
+
+
+def open_executor(kind: str = "process", workers: int | None = None, ray_address: str | None = None) -> Executor:
+    """An executor of ``kind`` (:data:`EXECUTORS`); use it as a context manager.
+
+    Raises:
+        ValueError: unknown kind.
+        RayUnavailable: ``kind="ray"`` without a usable Ray.
+    """
+    if kind == "process":
+        return process_pool(workers)
+    if kind == "ray":
+        return RayExecutor(ray_address, workers)
+    raise ValueError(f"unknown executor {kind!r}; choose one of {', '.join(EXECUTORS)}")
