@@ -51,6 +51,9 @@ def batch(
     task: Annotated[list[Path], typer.Option(help="Task file; repeat for several tasks.")],
     seeds: Annotated[str, typer.Option(help="Seeds: start:stop or a list 0,1,2.")] = "0:20",
     set_: Annotated[list[str] | None, typer.Option("--set", help="Parameter override for every episode.")] = None,
+    params_from: Annotated[Path | None, typer.Option(
+        "--params", help="Run config (e.g. the tuner's mean.yaml) whose `set:` values apply to every "
+        "episode; --set overrides them.")] = None,
     out: Annotated[Path, typer.Option(help="Results file (JSON lines); existing results are reused.")] = Path(
         "runs/batch.jsonl"),
     workers: Annotated[int | None, typer.Option(min=1, help="Worker processes (default: CPU count).")] = None,
@@ -74,7 +77,7 @@ def batch(
     from skillspec.spec.task import load_task
 
     check_executor(executor)
-    params = parse_overrides(set_ or [])
+    params = {**_run_config_values(params_from), **parse_overrides(set_ or [])}
     for path in skills:
         if not path.is_file():
             raise UsageError(f"{path}: no such file")
@@ -111,6 +114,21 @@ def batch(
         raise typer.Exit(130) from None
     print_summary(summarize(records))
     console.print(f"results: {out}", markup=False)
+
+
+def _run_config_values(path: Path | None) -> dict:
+    """The ``set:`` of a run config (validated, errors located in it); {} without one."""
+    if path is None:
+        return {}
+    from skillspec.cli.cmd_spec import detect_file_kind
+    from skillspec.compiler import load_run
+
+    if not path.is_file():
+        raise UsageError(f"--params {path}: no such file")
+    if detect_file_kind(path) != "run":
+        raise UsageError(f"--params {path}: not a run config (a file with skill:, task: and set:)")
+    run, _ = load_run(path)
+    return dict(run.set)
 
 
 def print_summary(groups: list) -> None:

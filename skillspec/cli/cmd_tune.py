@@ -30,7 +30,8 @@ def tune(
 ) -> None:
     """Tune the skill with PI^BB (paper Eq. 10-16); print a line per episode and per update.
 
-    Writes checkpoint.json, rollouts.jsonl, episodes.jsonl and best.yaml (a run config) into --out.
+    Writes checkpoint.json, rollouts.jsonl, episodes.jsonl, best.yaml (a run config of the best episode)
+    and mean.yaml (the learned parameters: the final distribution mean) into --out.
     Interrupt with Ctrl-C at any time and run the same command again to continue.
     """
     from skillspec.experiments.executors import RayUnavailable
@@ -70,6 +71,10 @@ def tune(
     best = result.best
     console.print(f"best: cost {best['cost']:.4f} ({best['outcome']}), update {best['update']} {best['kind']}; "
                   f"run config {out / 'best.yaml'}", markup=False)
+    final = result.curve[-1]
+    console.print(f"learned parameters (final mean, cost {final.mean_cost:.4f} on one episode): {out / 'mean.yaml'}"
+                  f"; evaluate them on many seeds with skillspec batch {skill} --params {out / 'mean.yaml'} "
+                  f"--task {task} --seeds 100:120", markup=False)
 
 
 def register(app: typer.Typer) -> None:

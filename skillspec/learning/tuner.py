@@ -13,6 +13,8 @@ distribution mean once for the learning curve (dmpbbo's convention). Files in th
   atomically together with the checkpoint.
 - ``best.yaml``: a run config (``skill``, ``task``, ``seed``, ``set:``) of the lowest-cost episode;
   ``skillspec run DIR/best.yaml`` replays it.
+- ``mean.yaml``: the same for the final distribution mean, i.e. the learned parameters
+  (``skillspec batch SKILL --params DIR/mean.yaml ...`` evaluates them on many seeds).
 
 Format details: docs/tuning.md.
 """
@@ -36,6 +38,7 @@ from skillspec.learning.pibb import PIBB
 
 CHECKPOINT_VERSION = 1
 CHECKPOINT, ROLLOUTS, EPISODES, BEST = "checkpoint.json", "rollouts.jsonl", "episodes.jsonl", "best.yaml"
+MEAN = "mean.yaml"
 
 
 class TuneError(ValueError):
@@ -198,7 +201,8 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     if on_update is not None:
         on_update(final)
     best = min([*rollouts, final_row], key=lambda r: r["cost"])
-    _atomic_write(out / BEST, _best_yaml(best, out))
+    _atomic_write(out / BEST, _run_config_yaml(best, out, "best rollout"))
+    _atomic_write(out / MEAN, _run_config_yaml(final_row, out, "learned parameters (final mean)"))
     return TuneResult([*curve, final], best, opt.mean.copy(), out)
 
 
@@ -244,12 +248,12 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _best_yaml(best: dict[str, Any], out: Path) -> str:
-    """A run config replaying the best rollout; paths relative to the file, values as YAML flow (JSON)."""
-    job = best["job"]
-    where = "distribution mean" if best["kind"] == "mean" else f"sample {best['k']}"
-    lines = [f"# best rollout of skillspec tune: cost {best['cost']:.4f} ({best['outcome']}), "
-             f"update {best['update']}, {where}",
+def _run_config_yaml(row: dict[str, Any], out: Path, what: str) -> str:
+    """A run config replaying one rollout row; paths relative to the file, values as YAML flow (JSON)."""
+    job = row["job"]
+    where = "distribution mean" if row["kind"] == "mean" else f"sample {row['k']}"
+    lines = [f"# {what} of skillspec tune: cost {row['cost']:.4f} ({row['outcome']}), "
+             f"update {row['update']}, {where}",
              f"skill: {json.dumps(os.path.relpath(job['skill'], out.resolve()))}",
              f"task: {json.dumps(os.path.relpath(job['task'], out.resolve()))}",
              f"seed: {job['seed']}", "set:"]

@@ -129,3 +129,20 @@ def test_cli_tune_refuses_an_abstract_skill_before_any_episode(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 1 and "abstract skill" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "t" / "episodes.jsonl").exists()
+
+
+def test_mean_yaml_holds_the_learned_mean_and_batch_takes_it(tmp_path, capsys):
+    from skillspec.cli import main
+    from skillspec.compiler import load_run, load_skill
+    from skillspec.learning.parameters import ParameterSpace
+
+    result = tune(BT, TASK_B, 1, checkpoint_dir=tmp_path, **SETTINGS)
+    run, skill = load_run(tmp_path / "mean.yaml")
+    assert run.set == ParameterSpace.from_skill(load_skill(BT)).parameter_values(result.final_mean)
+    out = tmp_path / "eval.jsonl"
+    assert main(["batch", str(BT), "--params", str(tmp_path / "mean.yaml"), "--set", "a_z=5.0", "--task",
+                 str(TASK_B), "--seeds", "0:1", "--t-max", "0.05", "--out", str(out)]) == 0
+    params = json.loads(out.read_text())["job"]["params"]
+    assert params["a_z"] == 5.0 and all(params[k] == v for k, v in run.set.items() if k != "a_z")
+    assert main(["batch", str(BT), "--params", str(TASK_B), "--task", str(TASK_B), "--out", str(out)]) == 1
+    assert "not a run config" in capsys.readouterr().err
