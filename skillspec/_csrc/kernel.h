@@ -89,29 +89,45 @@ static inline void ss_rot_vec(const double *r, const double *v, double *out) {
     for (int i = 0; i < 3; i++) out[i] = r[3 * i] * v[0] + r[3 * i + 1] * v[1] + r[3 * i + 2] * v[2];
 }
 
-/* Rotation vector (axis * angle, rad) of a rotation matrix: the SO(3) logarithm, as pinocchio's log3.
- * Small angles use the series of theta / (2 sin theta); near pi the axis comes from the diagonal. */
+/* Rotation vector (axis * angle, rad, angle in [0, pi]) of a rotation matrix: the SO(3) logarithm.
+ * Through the unit quaternion (Shepperd's method: the largest of w, x, y, z is computed from the
+ * diagonal, the rest from off-diagonal sums), then angle = 2 atan2(|q_v|, q_w): accurate at every angle,
+ * including near 0 and near pi where acos of the trace loses half the digits. */
 static inline void ss_log3(const double *r, double *w) {
+    double q[4]; /* w, x, y, z */
     double tr = r[0] + r[4] + r[8];
-    double c = 0.5 * (tr - 1.0);
-    double vx = r[7] - r[5], vy = r[2] - r[6], vz = r[3] - r[1]; /* 2 sin(theta) * axis */
-    if (c > 1.0) c = 1.0;
-    if (c < -1.0) c = -1.0;
-    double theta = acos(c);
-    if (theta < 1e-4) {
-        double k = 0.5 + theta * theta / 12.0; /* theta / (2 sin theta) to O(theta^4) */
-        w[0] = k * vx; w[1] = k * vy; w[2] = k * vz;
-    } else if (theta < M_PI - 1e-3) {
-        double k = theta / (2.0 * sin(theta));
-        w[0] = k * vx; w[1] = k * vy; w[2] = k * vz;
-    } else { /* near pi: R = I + 2 a a^T - ... -> a_i^2 = (R_ii - c) / (1 - c) */
-        double inv = 1.0 / (1.0 - c);
-        double ax = sqrt(fmax(0.0, (r[0] - c) * inv));
-        double ay = sqrt(fmax(0.0, (r[4] - c) * inv));
-        double az = sqrt(fmax(0.0, (r[8] - c) * inv));
-        ax = copysign(ax, vx); ay = copysign(ay, vy); az = copysign(az, vz);
-        w[0] = theta * ax; w[1] = theta * ay; w[2] = theta * az;
+    if (tr >= r[0] && tr >= r[4] && tr >= r[8]) {
+        double t = 2.0 * sqrt(1.0 + tr); /* 4 q_w */
+        q[0] = 0.25 * t;
+        q[1] = (r[7] - r[5]) / t;
+        q[2] = (r[2] - r[6]) / t;
+        q[3] = (r[3] - r[1]) / t;
+    } else if (r[0] >= r[4] && r[0] >= r[8]) {
+        double t = 2.0 * sqrt(1.0 + r[0] - r[4] - r[8]); /* 4 q_x */
+        q[0] = (r[7] - r[5]) / t;
+        q[1] = 0.25 * t;
+        q[2] = (r[1] + r[3]) / t;
+        q[3] = (r[2] + r[6]) / t;
+    } else if (r[4] >= r[8]) {
+        double t = 2.0 * sqrt(1.0 + r[4] - r[0] - r[8]); /* 4 q_y */
+        q[0] = (r[2] - r[6]) / t;
+        q[1] = (r[1] + r[3]) / t;
+        q[2] = 0.25 * t;
+        q[3] = (r[5] + r[7]) / t;
+    } else {
+        double t = 2.0 * sqrt(1.0 + r[8] - r[0] - r[4]); /* 4 q_z */
+        q[0] = (r[3] - r[1]) / t;
+        q[1] = (r[2] + r[6]) / t;
+        q[2] = (r[5] + r[7]) / t;
+        q[3] = 0.25 * t;
     }
+    if (q[0] < 0.0) /* q and -q are the same rotation: take the one with angle <= pi */
+        for (int i = 0; i < 4; i++) q[i] = -q[i];
+    double s = sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]); /* sin(angle / 2) */
+    double k = s > 1e-12 ? 2.0 * atan2(s, q[0]) / s : 2.0 / q[0]; /* angle / sin(angle / 2); limit 2 */
+    w[0] = k * q[1];
+    w[1] = k * q[2];
+    w[2] = k * q[3];
 }
 
 /* A new module holding one extension type under `name` (PyInit boilerplate of every kernel). */

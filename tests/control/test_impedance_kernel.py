@@ -63,7 +63,9 @@ def _plain_torque(model, state, cmd) -> np.ndarray:
 
 
 def _random_case(model, rng):
-    q = pin.randomConfiguration(model) * 0.5 + 0.5 * np.array([0, -0.3, 0, -2.2, 0, 2.0, 0.8])
+    # within the joint limits, around a typical working posture (numpy's rng: reproducible)
+    q_rand = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit)
+    q = 0.5 * q_rand + 0.5 * np.array([0, -0.3, 0, -2.2, 0, 2.0, 0.8])
     state = RobotState(time=0.0, q=q, dq=rng.normal(size=7) * 0.3, tau_J=rng.normal(size=7) * 5)
     _, _, _, pose = _plain_terms(model, state.q, state.dq)
     cmd = ImpedanceCommand(
@@ -110,6 +112,24 @@ def test_rotation_error_is_the_so3_log_at_every_angle(model, angle) -> None:
         tau = CartesianImpedanceController(model).torque(state, cmd)
         expected = jac.T @ np.concatenate([np.zeros(3), 7.0 * pin.log3(rot_err)]) + nle
         np.testing.assert_allclose(tau, expected, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-12, 1e-7, 1e-4, 0.5, 2.0, 3.0, np.pi - 1e-3, np.pi - 1e-6, np.pi - 1e-9])
+def test_rotation_error_is_accurate_to_rounding(angle) -> None:
+    """With J = I (6 dofs) and only rotational stiffness 1, the torque is log3(R_d) itself: it must give
+    back the rotation vector R_d was made from, to ~1e-15 rad, also near pi (where acos(trace) would
+    lose half the digits)."""
+    kernel = ImpedanceKernel(6, np.zeros((6, 6)), np.zeros((6, 6)))
+    kernel.set_terms(np.eye(6), np.zeros(6), np.eye(6), np.eye(4))
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        axis = rng.normal(size=3)
+        w = axis / np.linalg.norm(axis) * angle
+        cmd = ImpedanceCommand(rotation_d=pin.exp3(w), stiffness=np.array([0, 0, 0, 1.0, 1.0, 1.0]),
+                               damping=np.zeros(6), nullspace_stiffness=0.0)
+        tau = np.zeros(6)
+        kernel.torque(np.zeros(6), np.zeros(6), cmd.packed, tau)
+        np.testing.assert_allclose(tau[3:], w, rtol=0, atol=4e-15)
 
 
 def test_kernel_checks_its_arguments() -> None:
