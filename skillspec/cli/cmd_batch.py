@@ -77,7 +77,7 @@ def batch(
     from skillspec.spec.task import load_task
 
     check_executor(executor)
-    params = {**_run_config_values(params_from), **parse_overrides(set_ or [])}
+    params = {**run_config_values(params_from), **parse_overrides(set_ or [])}
     for path in skills:
         if not path.is_file():
             raise UsageError(f"{path}: no such file")
@@ -116,7 +116,7 @@ def batch(
     console.print(f"results: {out}", markup=False)
 
 
-def _run_config_values(path: Path | None) -> dict:
+def run_config_values(path: Path | None) -> dict:
     """The ``set:`` of a run config (validated, errors located in it); {} without one."""
     if path is None:
         return {}

@@ -172,13 +172,26 @@ def run(
 
 
 def plot(
-    traces: Annotated[list[Path], typer.Argument(help="trace.npz files written by `skillspec run`.")],
+    traces: Annotated[list[Path], typer.Argument(
+        help="trace.npz files written by `skillspec run`, or one `skillspec tune` directory.")],
     output: Annotated[Path | None, typer.Option("-o", "--output", help="PNG to write (default: beside the trace).")] = None,
 ) -> None:
-    """Redraw the Fig. 3-style figure from saved traces (several traces side by side)."""
+    """Redraw the Fig. 3-style figure from saved traces (several side by side), or a tune run's learning curve."""
     from skillspec.episode.plot import save_episode_plot
     from skillspec.episode.trace import TraceFormatError, load_trace
 
+    runs = [p for p in traces if p.is_dir() or p.name == "checkpoint.json"]
+    if runs:
+        from skillspec.learning.plot import NotATuneRun, save_learning_curve
+
+        if len(traces) != 1:
+            raise UsageError("plot takes several trace.npz files or one tune directory, not both")
+        try:
+            path = save_learning_curve(runs[0], output)
+        except NotATuneRun as exc:
+            raise UsageError(str(exc)) from None
+        console.print(f"wrote {path}", markup=False)
+        return
     try:
         loaded = [load_trace(p) for p in traces]
     except TraceFormatError as exc:

@@ -7,7 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
-from skillspec.cli.cmd_batch import ExecutorOption, RayAddressOption, check_executor
+from skillspec.cli.cmd_batch import ExecutorOption, RayAddressOption, check_executor, run_config_values
 from skillspec.cli.cmd_run import check_task_file
 from skillspec.cli.output import UsageError, console
 
@@ -27,6 +27,9 @@ def tune(
         min=0.0, help="Floor on each std as a fraction of its box width (avoids premature collapse).")] = 0.01,
     executor: ExecutorOption = "process",
     ray_address: RayAddressOption = None,
+    params_from: Annotated[Path | None, typer.Option(
+        "--params", help="Start from this run config's `set:` values (e.g. another task's mean.yaml: "
+        "fine-tuning) instead of the skill's own.")] = None,
 ) -> None:
     """Tune the skill with PI^BB (paper Eq. 10-16); print a line per episode and per update.
 
@@ -42,6 +45,7 @@ def tune(
         raise UsageError(f"{skill}: no such file")
     check_task_file(task)
     check_executor(executor)
+    start = run_config_values(params_from)
     if sigma <= 0:
         raise UsageError("--sigma must be > 0")
     if out.exists() and not out.is_dir():
@@ -60,7 +64,7 @@ def tune(
 
     try:
         result = run_tuner(skill, task, updates, samples, sigma, seed, workers, out, t_max=t_max,
-                           min_sigma_fraction=min_sigma, executor=executor, ray_address=ray_address,
+                           min_sigma_fraction=min_sigma, executor=executor, ray_address=ray_address, start=start,
                            on_rollout=on_rollout, on_update=on_update)
     except (TuneError, RayUnavailable) as exc:  # TuneError includes a checkpoint made with other settings
         raise UsageError(str(exc)) from None
@@ -71,6 +75,9 @@ def tune(
     best = result.best
     console.print(f"best: cost {best['cost']:.4f} ({best['outcome']}), update {best['update']} {best['kind']}; "
                   f"run config {out / 'best.yaml'}", markup=False)
+    from skillspec.learning.plot import save_learning_curve
+
+    console.print(f"learning curve: {save_learning_curve(out)}", markup=False)
     final = result.curve[-1]
     console.print(f"learned parameters (final mean, cost {final.mean_cost:.4f} on one episode): {out / 'mean.yaml'}"
                   f"; evaluate them on many seeds with skillspec batch {skill} --params {out / 'mean.yaml'} "

@@ -100,6 +100,7 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
          checkpoint_dir: str | Path = "runs/tune", *, t_max: float | None = None, c: float = 10.0,
          gamma: float = 0.9, min_sigma_fraction: float = 0.01,
          executor: str = "process", ray_address: str | None = None,
+         start: dict[str, Any] | None = None,
          on_rollout: RolloutCallback | None = None,
          on_update: Callable[[UpdateSummary], None] | None = None) -> TuneResult:
     """Run PI^BB for ``updates`` updates of ``n_samples`` episodes each; resume from ``checkpoint_dir``.
@@ -118,6 +119,8 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
         executor: where episodes run, ``"process"`` (local worker processes) or ``"ray"`` (see
             :mod:`skillspec.experiments.executors`); results do not depend on it.
         ray_address: Ray cluster to join (None: start a local Ray instance with ``workers`` CPUs).
+        start: parameter values to start from instead of the skill's own, by name (fine-tuning, e.g.
+            from another task's ``mean.yaml``); checked against the boxes.
         on_rollout: progress callback per episode run now (episodes reused from the directory are silent).
         on_update: called with each update's :class:`UpdateSummary`, and with the final mean's.
 
@@ -140,6 +143,11 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     if skill.kind == "abstract":
         raise TuneError(f"{skill_path} is an abstract skill (shared definitions, no tree or fsm): tune a skill "
                         "that extends it")
+    if start:
+        try:
+            skill = skill.with_parameter_values(dict(start))
+        except ValueError as exc:
+            raise TuneError(f"start parameters: {exc}") from None
     space = ParameterSpace.from_skill(skill)
     load_task(task_file)  # fail on a bad task before starting workers
     if space.dim == 0:
@@ -148,6 +156,8 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     config = {"skill": skill_file, "task": task_file, "n_samples": n_samples, "sigma_fraction": sigma_fraction,
               "seed": seed, "t_max": t_max, "c": c, "gamma": gamma, "min_sigma_fraction": min_sigma_fraction,
               "names": list(space.names), "lower": space.lower.tolist(), "upper": space.upper.tolist()}
+    if start:  # only when given: checkpoints of runs from the skill's own values stay resumable
+        config["start"] = space.to_vector().tolist()
     out = Path(checkpoint_dir)
     out.mkdir(parents=True, exist_ok=True)
 

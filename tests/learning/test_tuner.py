@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from skillspec.learning.tuner import CheckpointMismatch, episode_seed, tune
+from skillspec.learning.tuner import CheckpointMismatch, TuneError, episode_seed, tune
 
 ROOT = Path(__file__).resolve().parents[2]
 BT = ROOT / "skills" / "insertion_bt.yaml"
@@ -146,3 +146,33 @@ def test_mean_yaml_holds_the_learned_mean_and_batch_takes_it(tmp_path, capsys):
     assert params["a_z"] == 5.0 and all(params[k] == v for k, v in run.set.items() if k != "a_z")
     assert main(["batch", str(BT), "--params", str(TASK_B), "--task", str(TASK_B), "--out", str(out)]) == 1
     assert "not a run config" in capsys.readouterr().err
+
+
+def test_learning_curve_plot_from_a_run_directory(tmp_path, capsys):
+    from skillspec.cli import main
+    from skillspec.learning.plot import NotATuneRun, load_curve, save_learning_curve
+
+    tune(BT, TASK_B, 2, checkpoint_dir=tmp_path, **SETTINGS)
+    curve, config = load_curve(tmp_path)
+    assert [u["update"] for u in curve] == [0, 1, 2] and curve[-1]["rollout_cost_mean"] is None
+    png = save_learning_curve(tmp_path)
+    assert png == tmp_path / "learning_curve.png" and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["plot", str(tmp_path), "-o", str(tmp_path / "again.png")]) == 0
+    assert (tmp_path / "again.png").stat().st_size > 10_000
+    with pytest.raises(NotATuneRun):
+        load_curve(tmp_path / "nothing")
+    assert main(["plot", str(tmp_path / "checkpoint.json"), str(tmp_path / "x.npz")]) == 1
+    assert "not both" in capsys.readouterr().err
+
+
+def test_fine_tuning_starts_from_a_run_configs_values(tmp_path):
+    from skillspec.cli import main
+
+    first = tune(BT, TASK_B, 1, checkpoint_dir=tmp_path / "a", **SETTINGS)
+    assert main(["tune", str(BT), "--task", str(TASK_B), "--updates", "0", "--samples", "2", "--t-max", "0.05",
+                 "--params", str(tmp_path / "a" / "mean.yaml"), "--out", str(tmp_path / "b")]) == 0
+    ckpt = json.loads((tmp_path / "b" / "checkpoint.json").read_text())
+    assert ckpt["config"]["start"] == pytest.approx(first.final_mean.tolist())
+    assert ckpt["optimizer"]["mean"] == pytest.approx(first.final_mean.tolist())
+    with pytest.raises(TuneError, match="start parameters"):
+        tune(BT, TASK_B, 0, checkpoint_dir=tmp_path / "c", start={"a_z": 1e6}, **SETTINGS)
