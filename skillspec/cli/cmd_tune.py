@@ -27,6 +27,8 @@ def tune(
         min=0.0, help="Floor on each std as a fraction of its box width (avoids premature collapse).")] = 0.01,
     executor: ExecutorOption = "process",
     ray_address: RayAddressOption = None,
+    episodes_per_sample: Annotated[int, typer.Option(
+        min=1, help="Episodes (hole poses) per parameter vector; its cost is their mean (1: the paper's).")] = 1,
     params_from: Annotated[Path | None, typer.Option(
         "--params", help="Start from this run config's `set:` values (e.g. another task's mean.yaml: "
         "fine-tuning) instead of the skill's own.")] = None,
@@ -65,6 +67,7 @@ def tune(
     try:
         result = run_tuner(skill, task, updates, samples, sigma, seed, workers, out, t_max=t_max,
                            min_sigma_fraction=min_sigma, executor=executor, ray_address=ray_address, start=start,
+                           episodes_per_sample=episodes_per_sample,
                            on_rollout=on_rollout, on_update=on_update)
     except (TuneError, RayUnavailable) as exc:  # TuneError includes a checkpoint made with other settings
         raise UsageError(str(exc)) from None
@@ -79,7 +82,8 @@ def tune(
 
     console.print(f"learning curve: {save_learning_curve(out)}", markup=False)
     final = result.curve[-1]
-    console.print(f"learned parameters (final mean, cost {final.mean_cost:.4f} on one episode): {out / 'mean.yaml'}"
+    on = "one episode" if episodes_per_sample == 1 else f"{episodes_per_sample} episodes"
+    console.print(f"learned parameters (final mean, cost {final.mean_cost:.4f} on {on}): {out / 'mean.yaml'}"
                   f"; evaluate them on many seeds with skillspec batch {skill} --params {out / 'mean.yaml'} "
                   f"--task {task} --seeds 100:120", markup=False)
 

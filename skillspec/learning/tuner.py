@@ -63,7 +63,7 @@ class UpdateSummary:
     rollout_cost_mean: float | None
     rollout_cost_best: float | None
     success_rate: float | None
-    """fraction of this update's K rollouts that inserted, 0..1"""
+    """fraction of this update's rollout episodes that inserted, 0..1 (K x episodes_per_sample)"""
     sigma_fraction: float
     """mean over dimensions of the sampling std divided by the box width"""
 
@@ -87,12 +87,16 @@ RolloutCallback = Callable[[int, str, dict[str, Any]], None]
 """``on_rollout(update, label, episode record)``; label is ``"mean"`` or ``"sample k"``."""
 
 
-def episode_seed(seed: int, update: int, slot: int) -> int:
+def episode_seed(seed: int, update: int, slot: int, repeat: int = 0) -> int:
     """Episode seed of one rollout, derived from (run seed, update, slot); slot 0 = mean, k + 1 = sample k.
+
+    ``repeat`` numbers the episodes of one vector when each is run on several hole poses
+    (``episodes_per_sample``); repeat 0 is the seed a one-episode run uses.
 
     SeedSequence mixes the three numbers, so neighbouring runs or updates get unrelated hole poses.
     """
-    return int(np.random.SeedSequence([seed, update, slot]).generate_state(1)[0])
+    entropy = [seed, update, slot] if repeat == 0 else [seed, update, slot, repeat]
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
 
 
 def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples: int = 8,
@@ -100,7 +104,7 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
          checkpoint_dir: str | Path = "runs/tune", *, t_max: float | None = None, c: float = 10.0,
          gamma: float = 0.9, min_sigma_fraction: float = 0.01,
          executor: str = "process", ray_address: str | None = None,
-         start: dict[str, Any] | None = None,
+         start: dict[str, Any] | None = None, episodes_per_sample: int = 1,
          on_rollout: RolloutCallback | None = None,
          on_update: Callable[[UpdateSummary], None] | None = None) -> TuneResult:
     """Run PI^BB for ``updates`` updates of ``n_samples`` episodes each; resume from ``checkpoint_dir``.
@@ -121,6 +125,8 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
         ray_address: Ray cluster to join (None: start a local Ray instance with ``workers`` CPUs).
         start: parameter values to start from instead of the skill's own, by name (fine-tuning, e.g.
             from another task's ``mean.yaml``); checked against the boxes.
+        episodes_per_sample: R, episodes (hole poses) per parameter vector; its cost is their mean
+            Eq. 11 cost. 1 is the paper's protocol; more averages out the pose-to-pose noise.
         on_rollout: progress callback per episode run now (episodes reused from the directory are silent).
         on_update: called with each update's :class:`UpdateSummary`, and with the final mean's.
 
@@ -134,8 +140,9 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     from skillspec.compiler import load_skill
     from skillspec.spec.task import load_task
 
-    if updates < 0 or n_samples < 2:
-        raise TuneError(f"need updates >= 0 and n_samples >= 2, got {updates} and {n_samples}")
+    if updates < 0 or n_samples < 2 or episodes_per_sample < 1:
+        raise TuneError(f"need updates >= 0, n_samples >= 2 and episodes_per_sample >= 1, got {updates}, "
+                        f"{n_samples} and {episodes_per_sample}")
     if not sigma_fraction > 0 or min_sigma_fraction < 0:
         raise TuneError("sigma_fraction must be > 0 and min_sigma_fraction >= 0")
     skill_file, task_file = str(Path(skill_path).resolve()), str(Path(task_path).resolve())
@@ -156,8 +163,11 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     config = {"skill": skill_file, "task": task_file, "n_samples": n_samples, "sigma_fraction": sigma_fraction,
               "seed": seed, "t_max": t_max, "c": c, "gamma": gamma, "min_sigma_fraction": min_sigma_fraction,
               "names": list(space.names), "lower": space.lower.tolist(), "upper": space.upper.tolist()}
-    if start:  # only when given: checkpoints of runs from the skill's own values stay resumable
+    # only when not the default: checkpoints of earlier runs stay resumable
+    if start:
         config["start"] = space.to_vector().tolist()
+    if episodes_per_sample != 1:
+        config["episodes_per_sample"] = episodes_per_sample
     out = Path(checkpoint_dir)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -176,18 +186,20 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
                    c=c, gamma=gamma, seed=seed, min_sigma=min_sigma_fraction * width)
         done, rollouts, curve = 0, [], []
 
-    def job(vector: np.ndarray, update: int, slot: int) -> EpisodeJob:
-        return EpisodeJob(skill_file, task_file, episode_seed(seed, update, slot),
-                          space.parameter_values(vector), t_max)
+    def jobs_for(vector: np.ndarray, update: int, slot: int) -> list[EpisodeJob]:
+        params = space.parameter_values(vector)
+        return [EpisodeJob(skill_file, task_file, episode_seed(seed, update, slot, r), params, t_max)
+                for r in range(episodes_per_sample)]
 
     def evaluate(update: int, labelled: list[tuple[str, int | None, np.ndarray]],
                  pool: Executor) -> list[dict[str, Any]]:
-        jobs = [job(x, update, 0 if k is None else k + 1) for _, k, x in labelled]
-        labels = {j.key: name for j, (name, _, _) in zip(jobs, labelled, strict=True)}
-        records = run_batch(jobs, out / EPISODES, executor=pool, on_result=None if on_rollout is None else
-                            lambda r, _d, _n: on_rollout(update, labels[r["key"]], r))
-        return [{"update": update, "kind": name.split()[0], "k": k, "x": x.tolist(), **r}
-                for (name, k, x), r in zip(labelled, records, strict=True)]
+        groups = [jobs_for(x, update, 0 if k is None else k + 1) for _, k, x in labelled]
+        labels = {j.key: name for g, (name, _, _) in zip(groups, labelled, strict=True) for j in g}
+        records = iter(run_batch([j for g in groups for j in g], out / EPISODES, executor=pool,
+                                 on_result=None if on_rollout is None else
+                                 lambda r, _d, _n: on_rollout(update, labels[r["key"]], r)))
+        return [_rollout_row(update, name, k, x, [next(records) for _ in g])
+                for (name, k, x), g in zip(labelled, groups, strict=True)]
 
     n_workers = max(1, min(workers or os.cpu_count() or 1, n_samples + 1))
     with open_executor(executor, n_workers, ray_address) as pool:
@@ -216,14 +228,33 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
     return TuneResult([*curve, final], best, opt.mean.copy(), out)
 
 
+def _rollout_row(update: int, label: str, k: int | None, x: np.ndarray,
+                 episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """One ``rollouts.jsonl`` row: a parameter vector and its episode(s).
+
+    With one episode the row is that episode's record. With R > 1 the cost is the mean Eq. 11 cost,
+    ``success`` means all R inserted, ``success_rate`` is the fraction, ``job`` is the first episode's
+    (``best.yaml`` replays it) and ``episodes`` lists each one (seed, outcome, cost, t_exe).
+    """
+    head = {"update": update, "kind": label.split()[0], "k": k, "x": x.tolist()}
+    if len(episodes) == 1:
+        return {**head, **episodes[0]}
+    wins = sum(bool(e["success"]) for e in episodes)
+    return {**head, "job": episodes[0]["job"], "cost": float(np.mean([e["cost"] for e in episodes])),
+            "success": wins == len(episodes), "success_rate": wins / len(episodes),
+            "outcome": f"{wins}/{len(episodes)} success", "t_exe": float(np.mean([e["t_exe"] for e in episodes])),
+            "episodes": [{"key": e["key"], "seed": e["job"]["seed"], "outcome": e["outcome"], "cost": e["cost"],
+                          "t_exe": e["t_exe"]} for e in episodes]}
+
+
 def _summary(update: int, mean_row: dict[str, Any], sample_rows: list[dict[str, Any]],
              sigma_fraction: np.ndarray) -> UpdateSummary:
     costs = [r["cost"] for r in sample_rows]
+    rates = [r.get("success_rate", float(r["success"])) for r in sample_rows]
     return UpdateSummary(
         update, float(mean_row["cost"]), bool(mean_row["success"]),
         float(np.mean(costs)) if costs else None, float(min(costs)) if costs else None,
-        sum(bool(r["success"]) for r in sample_rows) / len(sample_rows) if sample_rows else None,
-        float(np.mean(sigma_fraction)))
+        float(np.mean(rates)) if rates else None, float(np.mean(sigma_fraction)))
 
 
 def _commit(out: Path, config: dict[str, Any], opt: PIBB, updates_done: int, curve: list[UpdateSummary],

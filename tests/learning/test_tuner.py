@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from skillspec.learning.tuner import CheckpointMismatch, TuneError, episode_seed, tune
@@ -176,3 +177,25 @@ def test_fine_tuning_starts_from_a_run_configs_values(tmp_path):
     assert ckpt["optimizer"]["mean"] == pytest.approx(first.final_mean.tolist())
     with pytest.raises(TuneError, match="start parameters"):
         tune(BT, TASK_B, 0, checkpoint_dir=tmp_path / "c", start={"a_z": 1e6}, **SETTINGS)
+
+
+def test_several_episodes_per_sample_average_the_cost(tmp_path):
+    result = tune(BT, TASK_B, 1, checkpoint_dir=tmp_path, episodes_per_sample=2, **SETTINGS)
+    ckpt = json.loads((tmp_path / "checkpoint.json").read_text())
+    assert ckpt["config"]["episodes_per_sample"] == 2
+    update0 = [r for r in rows(tmp_path / "rollouts.jsonl") if r["update"] == 0]
+    assert [(r["kind"], r["k"]) for r in update0] == [("mean", None), ("sample", 0), ("sample", 1)]
+    for slot, row in enumerate(update0):
+        seeds = [e["seed"] for e in row["episodes"]]
+        assert seeds == [episode_seed(4, 0, slot, 0), episode_seed(4, 0, slot, 1)]
+        assert row["cost"] == pytest.approx(np.mean([e["cost"] for e in row["episodes"]]))
+        assert row["job"]["seed"] == seeds[0] and row["outcome"] == "0/2 success"
+    assert len(rows(tmp_path / "episodes.jsonl")) == 2 * (3 + 1)  # (mean + K samples) x R, + final mean x R
+    assert result.curve[0].success_rate == 0.0
+    # one episode per sample keeps the earlier seeds and checkpoint format (resumable runs)
+    assert episode_seed(4, 0, 1) == episode_seed(4, 0, 1, 0)
+    single = tune(BT, TASK_B, 0, checkpoint_dir=tmp_path / "one", **SETTINGS)
+    assert "episodes_per_sample" not in json.loads((tmp_path / "one" / "checkpoint.json").read_text())["config"]
+    assert single.curve[0].update == 0
+    with pytest.raises(TuneError, match="episodes_per_sample >= 1"):
+        tune(BT, TASK_B, 1, checkpoint_dir=tmp_path / "bad", episodes_per_sample=0, **SETTINGS)
