@@ -10,14 +10,15 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import signal
 import statistics
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from contextlib import nullcontext
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
+
+from skillspec.experiments.executors import process_pool
 
 
 @dataclass(frozen=True)
@@ -55,12 +56,6 @@ def sampled_parameters(skill: Any, n: int, spread: float, seed: int) -> list[dic
     space = ParameterSpace.from_skill(skill)
     rng = np.random.default_rng(seed)
     return [space.parameter_values(space.sample(rng, spread)) for _ in range(n)]
-
-
-def ignore_sigint() -> None:
-    """Worker initialiser: Ctrl-C reaches the whole process group, but only the main process should react
-    (it cancels what has not started; running episodes finish, and idle workers exit without a traceback)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_job(job: EpisodeJob) -> dict[str, Any]:
@@ -106,7 +101,7 @@ def run_batch(jobs: Sequence[EpisodeJob], results_path: Path, workers: int | Non
     if todo:
         _end_with_newline(results_path)
         with results_path.open("a", encoding="utf-8") as out, \
-                (nullcontext(executor) if executor else ProcessPoolExecutor(workers, initializer=ignore_sigint)) as pool:
+                (nullcontext(executor) if executor else process_pool(workers)) as pool:
             pending: set[Future] = {pool.submit(run_job, j) for j in todo}
             try:
                 while pending:

@@ -15,17 +15,22 @@ keep the project at the same path (or on a shared file system).
 from __future__ import annotations
 
 import os
+import signal
 from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from typing import Any
-
-from skillspec.experiments.batch import ignore_sigint
 
 EXECUTORS = ("process", "ray")
 
 
 class RayUnavailable(RuntimeError):
     """Ray was asked for but is not installed or cannot start/connect."""
+
+
+def ignore_sigint() -> None:
+    """Worker initialiser: Ctrl-C reaches the whole process group, but only the main process should react
+    (it cancels what has not started; running episodes finish, and idle workers exit without a traceback)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
