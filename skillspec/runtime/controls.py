@@ -32,6 +32,18 @@ class _IndexedControl(ControlNode):
         self._skipped = 0
         super().__init__(name, children, ports, blackboard, manifest)
 
+    def _complete(self, n: int, status: int) -> int:
+        """End after the last of ``n`` children: reset them and rewind; SKIPPED if every child skipped,
+        else ``status`` (stored). Runs once per completion, not per tick."""
+        all_skipped = self._skipped == n
+        self.reset_children()
+        self._idx = 0
+        self._skipped = 0
+        if all_skipped:
+            return 4
+        self.status = status
+        return status
+
 
 def _ordered_tick(stop: int, go: int) -> Callable[[_IndexedControl], int]:
     """``execute_tick`` of Sequence (``stop`` FAILURE, ``go`` SUCCESS) and of its mirror Fallback.
@@ -65,14 +77,7 @@ def _ordered_tick(stop: int, go: int) -> Callable[[_IndexedControl], int]:
                 self._skipped += 1
             else:
                 raise _idle_error(self)
-        all_skipped = self._skipped == n
-        self.reset_children()
-        self._idx = 0
-        self._skipped = 0
-        if all_skipped:
-            return 4
-        self.status = go
-        return go
+        return self._complete(n, go)
 
     return own_code(execute_tick)
 
@@ -142,14 +147,7 @@ class SequenceWithMemory(_IndexedControl):
                 self._skipped += 1
             else:
                 raise _idle_error(self)
-        all_skipped = self._skipped == n
-        self.reset_children()
-        self._idx = 0
-        self._skipped = 0
-        if all_skipped:
-            return 4
-        self.status = 2
-        return 2
+        return self._complete(n, 2)
 
     # BT.CPP's halt() deliberately keeps current_child_idx_
 
