@@ -44,7 +44,7 @@ class CartesianImpedanceController:
         self.model = pin_model
         self.data = pin_model.createData()
         self.frame_id = pin_model.getFrameId(tcp_frame)
-        nv = pin_model.nv
+        self._nv = nv = pin_model.nv  # a plain int: model.nv is a boost.python lookup on every access
         self._state: object | None = None  # the RobotState the cached terms belong to
         self.j_minv = np.zeros((6, nv))
         """Last J M^-1 (6, 7) (written by the kernel)."""
@@ -98,7 +98,7 @@ class CartesianImpedanceController:
         Uses the model's own TCP pose (from q) rather than state.ee_* so the law is self-consistent.
         """
         self._terms_for(state)
-        tau = np.empty(self.model.nv)
+        tau = np.empty(self._nv)
         self._kernel.torque(state.q, state.dq, cmd.packed, tau)  # type: ignore[attr-defined]
         return tau
 
