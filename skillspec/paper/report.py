@@ -22,6 +22,12 @@ from typing import Any
 
 import numpy as np
 
+from skillspec.paper.evidence import (
+    curve_evidence,
+    largest_failure_difference,
+    method_evidence,
+    phase_difference,
+)
 from skillspec.paper.figures import FIGURES, curves_by_method
 from skillspec.paper.stats import (
     BOOTSTRAP_RESAMPLES,
@@ -239,10 +245,10 @@ def _section(r: dict[str, Any], claims: list[Claim]) -> list[str]:
                   f"converges at update (mean curve, tol {CONVERGENCE_TOLERANCE:g}) |", "| --- | --- | --- | --- | --- | --- |"]
         for obj in r["objects"]:
             c = curves_by_method(r["trainings"], obj)
+            wins = _final_successes(r["trainings"], obj)
             for m, arr in c.items():
-                wins = sum(t["curve_success"][-1] for t in r["trainings"] if t["object"] == obj and t["method"] == m)
                 lines.append(f"| {obj} | {m.upper()} | {arr.shape[0]} | {arr[:, -1].mean():.3f} +- "
-                             f"{arr[:, -1].std():.3f} | {wins}/{arr.shape[0]} | "
+                             f"{arr[:, -1].std():.3f} | {wins.get(m, 0)}/{arr.shape[0]} | "
                              f"{convergence_update(arr.mean(axis=0))} of {arr.shape[1] - 1} |")
         if kind == "learning":
             lines += ["", "Final policies (the last distribution means), evaluated on held-out seeds:", ""]
@@ -261,12 +267,39 @@ def _section(r: dict[str, Any], claims: list[Claim]) -> list[str]:
             lines.append(f"| {c.text} | {_fmt(c.paper, c.unit)} | {_fmt(c.ours, c.unit)} | "
                          f"{_fmt(diff, 'x' if c.unit == 'x' else c.unit).replace('x', '')} | "
                          f"[{_fmt(lo, c.unit)}, {_fmt(hi, c.unit)}] | {c.n} | **{c.verdict}** |")
-    not_rep = [c for c in claims if c.verdict != "reproduced"]
-    if not_rep and "episodes" in r:
-        lines += ["", "Where a claim is not reproduced, the outcomes above say how the episodes ended "
-                  "(e.g. timeouts of the baseline's search, force limits or reflex stops); the per-episode "
-                  f"rows are in `{r['name']}/rows.csv`."]
+    evidence = _evidence(r)
+    if evidence:
+        lines += ["", "Evidence, written from the rows (what the traces say about each episode: phase times, the "
+                  "tip's final depth on the ground truth, the outcome; failure classes as in "
+                  f"`skillspec/paper/evidence.py`; every episode is a row of `{r['name']}/rows.csv`):", ""]
+        lines += evidence
     return lines + [""]
+
+
+def _final_successes(trainings: list[dict[str, Any]], obj: str) -> dict[str, int]:
+    """``{method: runs whose final distribution mean succeeded}`` on ``obj``."""
+    out: dict[str, int] = {}
+    for t in trainings:
+        if t["object"] == obj:
+            out[t["method"]] = out.get(t["method"], 0) + int(bool(t["curve_success"][-1]))
+    return out
+
+
+def _evidence(r: dict[str, Any]) -> list[str]:
+    """Bullets under a section's claims: learning curves' spread and settling, then each object's and
+    method's episodes, then the largest difference between the methods (failure class, phase time)."""
+    kind, lines = r["experiment"], []
+    if kind in ("learning", "fine_tuning"):
+        for obj in r["objects"]:
+            lines += curve_evidence(curves_by_method(r["trainings"], obj), obj, _final_successes(r["trainings"], obj))
+    if r.get("episodes"):
+        episodes = r["episodes"]
+        lines += method_evidence(episodes, r["objects"])
+        for obj in ([None] if kind == "performance" else r["objects"]):
+            text = " ".join(s for s in (largest_failure_difference(episodes, obj), phase_difference(episodes, obj)) if s)
+            if text:
+                lines.append(f"- {obj or 'all objects'}: {text}")
+    return lines
 
 
 def render(results: list[dict[str, Any]], header: dict[str, str]) -> str:

@@ -108,6 +108,8 @@ def test_report_is_deterministic_and_has_every_section():
     text = render(_results(), header)
     assert text == render(_results(), header)
     for needle in ("## Definitions", "## Claims", "## III-A performance", "## III-C2 fine-tuning", "Converges:",
-                   "| III-A | success rate BT - FSM", "+9.0 pp", "+10.0 pp", "commit: abc"):
+                   "| III-A | success rate BT - FSM", "+9.0 pp", "+10.0 pp", "commit: abc",
+                   "Evidence, written from the rows", "- object_a, BT (10 episodes): 3 successes",
+                   "has not settled by the last update"):
         assert needle in text
     assert text.index("## III-A") < text.index("## III-C2")  # paper order, whatever the input order
