@@ -34,7 +34,8 @@ def test_tiny_profile_end_to_end_and_resume(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     report = (out / "report.md").read_text()
     for section in ("## Definitions", "## Claims", "## III-A performance", "## III-B learning",
-                    "## III-C1 zero-shot transfer", "## III-C2 fine-tuning", "- commit: test", "- machine: ci"):
+                    "## III-C1 zero-shot transfer", "## III-C2 fine-tuning", "- commit: test", "- machine: ci",
+                    "Evidence, written from the rows"):
         assert section in report
     for claim in ("success rate BT - FSM", "execution time of completed trials", "insertion phase of the learned BT",
                   "overall zero-shot success", "B: BT converges faster", "C: BT better throughout",
