@@ -33,8 +33,8 @@ tree:
   Sequence:
     - ForceSuccess:           # hold 5 s (the sag under the model error settles in ~2.5 s); KeepRunningUntilFailure
         - Timeout:            # re-commands the target every tick
-            msec: 5000.0
+            msec: 5000
             child: {KeepRunningUntilFailure: [HoldFree]}
     - Contact
     - ForceSuccess:
-        - Timeout: {msec: 5000.0, child: PushSteady}
+        - Timeout: {msec: 5000, child: PushSteady}

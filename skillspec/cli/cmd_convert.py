@@ -26,6 +26,7 @@ def _schema_ref(out_dir: Path) -> str | None:
 
 def convert_text(file: Path, to: str, *, allow_outside: bool = False, out_dir: Path | None = None) -> str:
     """The converted text of one skill file (``extends`` kept, not flattened); raises SpecErrors."""
+    from skillspec.io.errors import SpecErrors
     from skillspec.io.skill_loader import load_skill_document, read_raw
     from skillspec.io.yaml_reader import validate_model
     from skillspec.spec.skill import SkillSpec
@@ -41,11 +42,14 @@ def convert_text(file: Path, to: str, *, allow_outside: bool = False, out_dir: P
         from skillspec.io.yaml_writer import skill_to_yaml
 
         return skill_to_yaml(spec, schema_ref=_schema_ref(out_dir or Path.cwd()))
-    from skillspec.io.xml_writer import skill_to_xml
+    from skillspec.io.xml_writer import LossyXml, skill_to_xml
 
     # the merged skill tells the TreeNodesModel the types of instances from extended files
     context = load_skill_document(file)[0] if spec.extends else None
-    return skill_to_xml(spec, context=context)
+    try:
+        return skill_to_xml(spec, context=context)
+    except LossyXml as exc:  # located at the source field, exit 1 like any other skill error
+        raise SpecErrors([locs.error(exc.path, exc.message)]) from None
 
 
 def standalone_xml(file: Path) -> str:
@@ -57,8 +61,9 @@ def standalone_xml(file: Path) -> str:
     attributes pin the values (tune the source file, not this export).
     """
     from skillspec.compiler import check
+    from skillspec.io.errors import SpecErrors
     from skillspec.io.skill_loader import load_skill_document
-    from skillspec.io.xml_writer import skill_to_xml
+    from skillspec.io.xml_writer import LossyXml, skill_to_xml
     from skillspec.spec.skill import SkillSpec
 
     spec, locations = load_skill_document(file)
@@ -81,7 +86,10 @@ def standalone_xml(file: Path) -> str:
     update: dict[str, Any] = {"subtrees": {k: pinned(t) for k, t in flat.subtrees.items()}}
     if flat.tree is not None:
         update["tree"] = pinned(flat.tree)
-    return skill_to_xml(flat.model_copy(update=update), model_values=values)
+    try:
+        return skill_to_xml(flat.model_copy(update=update), model_values=values)
+    except LossyXml as exc:
+        raise SpecErrors([locations.error(exc.path, exc.message)]) from None
 
 
 def convert(

@@ -5,18 +5,25 @@ XML attribute values are strings; this module converts them to the values the YA
 (the reader) and back (the writer), driven by a *kind* derived from the pydantic field annotation, the
 runtime port type or a ``<TreeNodesModel>`` port type:
 
-========== ============================== =========================================
-kind       text                           value
-========== ============================== =========================================
-``float``  ``0.5``, ``1e3`` (finite)       float
-``int``    ``3``, ``-1``                  int
-``bool``   ``true`` / ``false``           bool
-``str``    anything                       str (never converted)
-``vector`` ``1.0;2.0;$a_z`` (``x;`` = 1)  list of floats / ``$param`` references
-``number`` ``1.0`` or ``1.0;2.0``         float, or a vector when it contains ``;``
-``strlist`` ``Stuck;TooMuchForce``        list of str
-``any``    YAML-like: number, bool, null, vector when it contains ``;``, else str
-========== ============================== =========================================
+=========== ============================== =========================================
+kind        text                           value
+=========== ============================== =========================================
+``float``   ``0.5``, ``1e3``, ``3``        float; int for an integer literal (as YAML)
+``int``     ``3``, ``-1``                  int
+``bool``    ``true`` / ``false``           bool
+``str``     anything                       str (never converted: ``null`` is a string)
+``optstr``  anything; ``null``             str, or None for ``null`` (a ``str | None`` field)
+``vector``  ``1.0;2.0;$a_z`` (``x;`` = 1)  list of numbers / ``$param`` references
+``number``  ``1.0`` or ``1.0;2.0``         number, or a vector when it contains ``;``
+``strlist`` ``Stuck;TooMuchForce``         list of str
+``any``     YAML-like: number, bool, null, vector when it contains ``;``, else str
+=========== ============================== =========================================
+
+Numbers are read as YAML reads them, whatever the kind: an integer literal (``5000``) is an int, any
+other finite number (``5000.0``, ``5e3``) a float; the model's field type then converts as it does for
+YAML (a ``float`` field turns ``5000`` into ``5000.0``), and an untyped value (a tree port) keeps its type,
+so YAML -> XML -> YAML gives back ``msec: 5000`` as an int. :func:`to_text` writes every float with a
+``.`` or an exponent (``repr``), so an int and a float never share a spelling.
 
 In every non-``str`` kind, ``$name`` (parameter reference), ``{key}`` (blackboard reference) and text
 that does not parse are kept as strings, so that the shared validation reports them with the
@@ -35,7 +42,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel
 
-Kind = Literal["float", "int", "bool", "str", "vector", "number", "strlist", "any"]
+Kind = Literal["float", "int", "bool", "str", "optstr", "vector", "number", "strlist", "any"]
 
 BTCPP_FORMAT = "4"
 #: elements directly under ``<root>``
@@ -87,9 +94,10 @@ def _is_ref(text: str) -> bool:
 
 
 def _number(text: str) -> Any:
+    """An int for an integer literal, a float for any other number (YAML's rule), else ``text``."""
     s = text.strip()
     if _INT_RE.match(s):
-        return float(int(s))
+        return int(s)
     if _FLOAT_RE.match(s):
         return float(s)
     return text
@@ -107,6 +115,8 @@ def from_text(text: str, kind: Kind) -> Any:
     """Convert an attribute value to the value the YAML form would hold (see the module table)."""
     if kind == "str":
         return text
+    if kind == "optstr":
+        return None if text == "null" else text
     if kind == "strlist":
         return [p.strip() for p in _split(text)]
     s = text.strip()
@@ -117,22 +127,13 @@ def from_text(text: str, kind: Kind) -> Any:
         return [from_text(p.strip(), item) for p in _split(s)]
     if s == "null":
         return None
-    if kind == "float":
-        return _number(s) if _FLOAT_RE.match(s) or _INT_RE.match(s) else text
     if kind == "int":
         return int(s) if _INT_RE.match(s) else text
     if kind == "bool":
         return {"true": True, "false": False}.get(s, text)
-    if kind == "number":
-        return _number(s)
-    # any: YAML-like scalar resolution
-    if _INT_RE.match(s):
-        return int(s)
-    if _FLOAT_RE.match(s):
-        return float(s)
-    if s in ("true", "false"):
+    if s in ("true", "false") and kind == "any":  # YAML-like scalar resolution
         return s == "true"
-    return text
+    return _number(text)  # float, number, any
 
 
 def to_text(value: Any) -> str:
@@ -165,10 +166,13 @@ def kind_of(annotation: Any) -> Kind:
     if origin is typing.Annotated:
         return kind_of(typing.get_args(annotation)[0])
     if origin in (typing.Union, types.UnionType):
-        members = [a for a in typing.get_args(annotation) if a is not type(None)]
+        args = typing.get_args(annotation)
+        members = [a for a in args if a is not type(None)]
         kinds = {kind_of(m) for m in members}
         if kinds == {"float", "vector"} or kinds == {"float", "int", "vector"}:
             return "number"
+        if kinds == {"str"} and type(None) in args:
+            return "optstr"  # the one kind where null and a string need telling apart
         return kinds.pop() if len(kinds) == 1 else "any"
     if origin is Literal:
         values = typing.get_args(annotation)
@@ -191,6 +195,7 @@ def kind_of(annotation: Any) -> Kind:
 
 #: BT.CPP/TreeNodesModel type names (what Groot shows) <-> kinds
 _BT_TYPES: dict[Kind, str] = {"float": "double", "int": "int", "bool": "bool", "str": "std::string",
+                              "optstr": "std::string",
                               "vector": "std::vector<double>", "number": "std::vector<double>",
                               "strlist": "std::vector<std::string>", "any": "std::string"}
 _KIND_OF_BT = {"double": "float", "float": "float", "int": "int", "unsigned": "int", "long": "int",

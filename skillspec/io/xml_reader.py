@@ -46,6 +46,7 @@ from skillspec.io.xml_format import (
     Kind,
     NodeType,
     Section,
+    bt_type_name,
     catalog_node_types,
     from_text,
     kind_of_bt_type,
@@ -392,6 +393,7 @@ class _Reader:
                 doc.error(item, (), f"<{item.tag}> in <{TREE_NODES_MODEL}> needs an 'ID' attribute")
                 continue
             ports: dict[str, Kind] = {}
+            registered = self._registered(tid)
             for p in _children(item):
                 if p.tag not in PORT_TAGS:
                     doc.error(p, (), f"unknown element <{p.tag}> in a TreeNodesModel entry"
@@ -399,11 +401,16 @@ class _Reader:
                 elif not p.get("name"):
                     doc.error(p, (), f"<{p.tag}> needs a 'name' attribute")
                 else:
-                    ports[p.get("name")] = kind_of_bt_type(p.get("type"))
+                    ports[p.get("name")] = _model_kind(p.get("type"), registered.get(p.get("name")))
             known = self.known.get(tid)
             if known is not None and known.builtin:
                 continue  # BT.CPP checks a built-in against its registered ports, not the model: so do we
             self.models[tid] = NodeType(tid, item.tag, ports, False)  # type: ignore[arg-type]
+
+    def _registered(self, type_id: str) -> dict[str, Kind]:
+        """Port kinds of a catalog type, or of the type of an instance of this document (else none)."""
+        leaf = self.catalog.get(type_id) or self.catalog.get(self.instances.get(type_id, ""))
+        return dict(leaf.ports) if leaf is not None else {}
 
     # -- <Skill>
     def _skill(self, el: Any) -> None:
@@ -465,10 +472,11 @@ class _Reader:
             if sec.field == "parameters":
                 kinds: dict[str, Kind] = model_kinds(Parameter)
             else:
-                type_id = item.get("type") or name
+                given = from_text(item.get("type") or "null", "optstr")  # type="null": the instance's name
+                type_id = given or name
                 self.instances[name] = type_id
                 leaf = self.catalog.get(type_id)
-                kinds = {**(dict(leaf.ports) if leaf else {}), "type": "str"}
+                kinds = {**(dict(leaf.ports) if leaf else {}), "type": "optstr"}
             out[name] = doc.attrs(item, path, kinds, skip=(KEY_ATTR,))
         return out
 
@@ -662,6 +670,17 @@ class _Reader:
                 known = ", ".join(nt.ports) or "none"
                 doc.error(el, (*here, name), f"port '{name}' is not in the model of '{type_id}' (ports: {known})"
                           f"{did_you_mean(name, nt.ports)}", name, key=True)
+
+
+def _model_kind(type_name: str | None, registered: Kind | None) -> Kind:
+    """Kind of a TreeNodesModel port: the registered port's when ``type=`` is what the writer gives it.
+
+    ``std::string`` cannot say "or null" and ``std::vector<double>`` cannot say "or a number", so a model the
+    writer generated would otherwise read ``null`` as a string and ``0.5`` as ``[0.5]``.
+    """
+    if registered is not None and (type_name or "").strip() == bt_type_name(registered):
+        return registered
+    return kind_of_bt_type(type_name)
 
 
 def _lc(loc: Loc) -> tuple[int, int]:

@@ -5,6 +5,10 @@ trees in the compact form (``<Wiggle push_force="$a_z"/>``). Only fields that we
 file are written (so an ``extends`` merge gives the same result from either format), plus
 ``skillspec`` and ``name``. The ``<TreeNodesModel>`` is generated from the primitive catalog for every
 non-built-in node ID used in the trees, so BT.CPP tooling (Groot2) knows their ports.
+
+The writer reads its own output back and compares it with the model by value and type (an int stays an
+int, null stays null): a value XML cannot carry (the string ``"null"`` where null is allowed, ``"3"`` in an
+untyped port) raises :class:`LossyXml` naming the field, instead of a file that reads back different.
 """
 
 from __future__ import annotations
@@ -16,6 +20,8 @@ from typing import Any
 
 from lxml import etree
 
+from skillspec.io.errors import PathTuple, SpecErrors, format_path
+from skillspec.io.typed_diff import type_name, typed_difference
 from skillspec.io.xml_format import (
     BEHAVIOR_TREE,
     BTCPP_FORMAT,
@@ -35,10 +41,12 @@ from skillspec.io.xml_format import (
     known_node_types,
     to_text,
 )
+from skillspec.io.xml_reader import parse_xml
+from skillspec.io.yaml_reader import validate_model
 from skillspec.spec.skill import SkillSpec
 from skillspec.spec.tree import TreeNodeSpec
 
-__all__ = ["skill_to_xml", "write_xml", "main_tree_id"]
+__all__ = ["skill_to_xml", "write_xml", "main_tree_id", "LossyXml"]
 
 HEADER = " Skill in BehaviorTree.CPP v4 XML, written by skillspec (see docs/xml-format.md). "
 _XML_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
@@ -148,6 +156,41 @@ def _skill(root: Any, spec: SkillSpec) -> None:
                            {k: v for k, v in tr.model_dump(exclude_unset=True).items() if v is not None})
 
 
+class LossyXml(ValueError):
+    """A value of the model that the XML form would not give back; ``path`` is its field path."""
+
+    def __init__(self, path: PathTuple, message: str) -> None:
+        super().__init__(f"{format_path(path)}: {message}" if path else message)
+        self.path = path
+        self.message = message
+
+
+def _check_read_back(spec: SkillSpec, text: str) -> None:
+    """Raise :class:`LossyXml` unless ``text`` reads back as ``spec`` (values and their types)."""
+    try:
+        data, locs = parse_xml(text, "<written XML>")
+        back = validate_model(data, locs, SkillSpec)
+    except SpecErrors as exc:
+        first = exc.errors[0]
+        raise LossyXml((), f"the XML written for {first.path or 'the skill'} does not read back: "
+                       f"{first.message}") from None
+    found = typed_difference(spec.model_dump(), back.model_dump())
+    if found is not None:
+        path, want, got = found
+        raise LossyXml(path, f"{want!r} ({type_name(want)}) cannot be written in XML: it would read back as "
+                       f"{got!r} ({type_name(got)}); {_hint(want, got)} (docs/xml-format.md, \"Values\")")
+
+
+def _hint(want: Any, got: Any) -> str:
+    if want is None:
+        return "a string attribute has no null (BT.CPP reads 'null' as text): leave the field out"
+    if isinstance(want, str) and got is None:
+        return "here the text null means null"
+    if isinstance(want, str):
+        return f"give it as {type_name(got)} in the source (XML keeps that)"
+    return "XML cannot keep this value"
+
+
 def skill_to_xml(spec: SkillSpec, *, context: SkillSpec | None = None,
                  model_values: Mapping[str, Mapping[str, Any]] | None = None) -> str:
     """The XML text of one skill *file* (``extends`` is kept, not flattened).
@@ -155,7 +198,8 @@ def skill_to_xml(spec: SkillSpec, *, context: SkillSpec | None = None,
     ``context`` is the resolved skill (after ``extends``) when ``spec`` is a single file of a chain: it
     tells the TreeNodesModel the types of instances defined in the extended files. ``model_values``:
     node ID -> port values to write as the TreeNodesModel defaults instead of the type's (the
-    standalone export gives each instance's own values).
+    standalone export gives each instance's own values). Raises :class:`LossyXml` when the text would
+    not read back as ``spec``.
     """
     root = etree.Element(ROOT, BTCPP_format=BTCPP_FORMAT)
     root.append(etree.Comment(HEADER))
@@ -170,8 +214,10 @@ def skill_to_xml(spec: SkillSpec, *, context: SkillSpec | None = None,
         _node(bt, tree, types)
     _tree_nodes_model(root, spec, context, model_values)
     etree.indent(root, space="  ")
-    return etree.tostring(root, encoding="unicode", pretty_print=True).replace(
+    text = etree.tostring(root, encoding="unicode", pretty_print=True).replace(
         "<root ", '<?xml version="1.0" encoding="UTF-8"?>\n<root ', 1)
+    _check_read_back(spec, text)
+    return text
 
 
 def write_xml(spec: SkillSpec, path: str | Path, *, context: SkillSpec | None = None) -> None:

@@ -48,6 +48,7 @@ _REF = r"\$[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?"
 _ITEM = rf"\s*({_NUM}|{_REF})\s*"
 #: simple type of each value kind (see skillspec.io.xml_format)
 _TYPE_OF_KIND: dict[Kind, str] = {"float": "Number", "int": "Integer", "bool": "Boolean", "str": "xs:string",
+                                  "optstr": "xs:string",
                                   "vector": "Vector", "number": "NumberOrVector", "strlist": "xs:string",
                                   "any": "xs:string"}
 

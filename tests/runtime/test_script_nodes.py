@@ -222,7 +222,7 @@ tree:
     - ParallelAll:
         max_failures: 1
         children:
-          - LoopInt: {queue: "1;2;3", value: "{v}", child: {Script: {code: "x += v"}}}
+          - LoopInt: {queue: [1, 2, 3], value: "{v}", child: {Script: {code: "x += v"}}}  # XML: "1;2;3"
           - Script: {code: "s := s .. 'b'", _post: "p := 1"}
     - Switch2:
         variable: "{x}"
