@@ -281,21 +281,31 @@ static PyObject *StepKernel_configure_realism(StepKernel *self, PyObject *args) 
     Py_RETURN_NONE;
 }
 
+/* The model the robot computes with: its own (nominal) model and data when it has one, else the simulated
+ * ones (then the robot's model is the scene's). */
+typedef struct {
+    const mjModel *m;
+    const mjData *d;
+} RobotModel;
+
+static RobotModel robot_model(const StepKernel *self) {
+    return self->mn ? (RobotModel){self->mn, self->dn} : (RobotModel){self->m, self->d};
+}
+
 /* Write the current state into the bound packed RobotState buffer. The end-effector pose and twist are
  * the robot's (its own model's kinematics at the measured q: a peg moved in a compliant grasp is not seen),
  * tip_position_true is the simulated peg tip (ground truth). */
 static void pack(StepKernel *self) {
     double *s = self->v[V_STATE], vel[6];
-    const mjModel *rm = self->mn ? self->mn : self->m;
-    const mjData *rd = self->mn ? self->dn : self->d;
+    const RobotModel robot = robot_model(self);
     memcpy(s + ST_Q, self->v[V_QPOS], sizeof(double) * NV);
     memcpy(s + ST_DQ, self->v[V_QVEL], sizeof(double) * NV);
     memcpy(s + ST_TAU_J, self->tau_j, sizeof(double) * NV);
     memcpy(s + ST_TAU_CMD, self->tau_prev, sizeof(double) * NV);
-    memcpy(s + ST_EE_POSITION, rd->site_xpos + 3 * self->tcp_site, sizeof(double) * 3);
-    memcpy(s + ST_EE_ROTATION, rd->site_xmat + 9 * self->tcp_site, sizeof(double) * 9);
+    memcpy(s + ST_EE_POSITION, robot.d->site_xpos + 3 * self->tcp_site, sizeof(double) * 3);
+    memcpy(s + ST_EE_ROTATION, robot.d->site_xmat + 9 * self->tcp_site, sizeof(double) * 9);
     memcpy(s + ST_TIP_POSITION_TRUE, self->v[V_TCP_POS], sizeof(double) * 3);
-    self->object_velocity(rm, rd, self->obj_site, self->tcp_site, vel, 0);
+    self->object_velocity(robot.m, robot.d, self->obj_site, self->tcp_site, vel, 0);
     memcpy(s + ST_EE_TWIST, vel + 3, sizeof(double) * 3); /* MuJoCo gives (rot, lin) */
     memcpy(s + ST_EE_TWIST + 3, vel, sizeof(double) * 3);
     memcpy(s + ST_WRENCH_EXT_HAT, self->wrench_hat, sizeof(double) * 6);
@@ -386,8 +396,8 @@ static void estimate(StepKernel *self) {
         self->dq_prev[j] = qvel[j];
     }
     /* the robot's Jacobian: its own model's (the peg rigid in the hand) when it has one */
-    if (self->mn) self->jac_site(self->mn, self->dn, self->jac, self->jac + 3 * NV, self->tcp_site);
-    else self->jac_site(self->m, self->d, self->jac, self->jac + 3 * NV, self->tcp_site);
+    const RobotModel robot = robot_model(self);
+    self->jac_site(robot.m, robot.d, self->jac, self->jac + 3 * NV, self->tcp_site);
     if (self->sensor_error) { /* each joint's torque sensor: its own offset and white noise */
         const double *n = self->noise ? self->noise + NV * (self->tick % self->n_noise) : NULL;
         for (int j = 0; j < NV; j++) self->tau_j[j] += self->bias_torque[j] + (n ? n[j] : 0.0);
