@@ -123,3 +123,24 @@ def test_bad_realism_preset_exits_1_with_a_located_message(tmp_path):
     assert "Traceback" not in output and not (tmp_path / "b").exists()
     for result in (bad_flag, done):
         assert "Traceback" not in result.stdout + result.stderr
+
+
+@pytest.mark.xdist_group("ray")  # one local Ray instance at a time on the machine
+def test_experiment_on_ray_gives_the_rows_of_the_process_executor(tmp_path):
+    """``--executor ray`` (a real local Ray instance started by the command) runs the same episodes with the
+    same outcomes as the process pool: rows.csv and the claims are equal, row for row."""
+    perf = FILES[0]
+    common = ["--profile", "tiny", "--workers", "2", "--commit", "test", "--machine", "ci"]
+    local = _cli(perf, *common, "--out", str(tmp_path / "local"))
+    on_ray = _cli(perf, *common, "--executor", "ray", "--out", str(tmp_path / "ray"))
+    assert local.returncode == 0, local.stdout + local.stderr
+    assert on_ray.returncode == 0, on_ray.stdout + on_ray.stderr
+    rows_local = (tmp_path / "local" / "iii_a_performance" / "rows.csv").read_text()
+    rows_ray = (tmp_path / "ray" / "iii_a_performance" / "rows.csv").read_text()
+    assert len(rows_local.splitlines()) == 1 + 3 + 2 * 2 and rows_ray == rows_local
+
+    def claims(out: str) -> str:  # the report without its header line naming --out
+        text = (tmp_path / out / "report.md").read_text()
+        return text[text.index("## Definitions"):]
+
+    assert claims("ray") == claims("local")
