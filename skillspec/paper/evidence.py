@@ -77,6 +77,18 @@ def _success_sentence(successes: list[dict[str, Any]]) -> str:
     return ", ".join(parts)
 
 
+def _refusal_detail(refused: list[dict[str, Any]]) -> str:
+    """How many refusals were for the lateral test (the tip beyond the accepted offset from a wall face),
+    with the median offset against the limit (um): at full depth that is the peg pressed into a wall."""
+    lateral = [e for e in refused if e.get("lateral_excess") is not None and e.get("lateral_limit") is not None
+               and e["lateral_excess"] > e["lateral_limit"]]
+    if not lateral:
+        return ""
+    excess, limit = _median(lateral, "lateral_excess"), _median(lateral, "lateral_limit")
+    return (f" ({len(lateral)} of them for the lateral test: the tip a median {1e6 * excess:.0f} um beyond the "
+            f"rigid gap to a wall face, {1e6 * limit:.0f} um accepted)")
+
+
 def _failure_sentence(episodes: list[dict[str, Any]]) -> str:
     failures = [e for e in episodes if not e["success"]]
     if not failures:
@@ -89,6 +101,8 @@ def _failure_sentence(episodes: list[dict[str, Any]]) -> str:
             if cls == "in hole":
                 depth = _median([e for e in failures if failure_class(e) == cls], "final_depth")
                 text += f" at median {1000 * depth:.1f} mm" if depth is not None else ""
+            if cls == "refused":
+                text += _refusal_detail([e for e in failures if failure_class(e) == cls])
             parts.append(text)
     timeouts = sum(e.get("outcome") == "timeout" for e in failures)
     return f"{len(failures)} failures: " + "; ".join(parts) + f" ({timeouts} of them ran to the time limit)"

@@ -107,10 +107,12 @@ def _batch(exp: Experiment, run: Run, jobs: list[EpisodeJob]) -> list[dict[str, 
 def _episode_row(r: dict[str, Any], **labels: Any) -> dict[str, Any]:
     """The fields of an episode record the results keep (times s, forces N, torques Nm)."""
     phases = r.get("phase_times") or {}
+    goal = r.get("goal") or {}  # the ground-truth judgement, when the skill claimed success
     return {**labels, "seed": r["job"]["seed"], "outcome": r["outcome"], "success": bool(r["success"]),
             "t_exe": r["t_exe"], "t_pre_insertion": phases.get("pre_insertion"),
             "t_insertion": phases.get("insertion"), "final_depth": r.get("final_depth"), "max_force": r.get("max_force"),
             "max_force_insertion": r.get("max_force_insertion"), "max_torque_insertion": r.get("max_torque_insertion"),
+            "lateral_excess": goal.get("lateral_excess"), "lateral_limit": goal.get("lateral_limit"),
             "cost": r["cost"], "realism": r.get("realism_preset"), "key": r.get("key"), "params": r["job"]["params"]}
 
 

@@ -60,3 +60,12 @@ def test_curve_that_moved_at_the_last_update_is_a_lower_bound():
     assert "settles at update 2" in lines[0] and "2/2 final means succeed" in lines[0]
     assert "has not settled by the last update (4" in lines[1] and "lower bound" in lines[1]
     assert "0/2 final means succeed" in lines[1]
+
+
+def test_refusals_for_the_lateral_test_are_counted_with_their_offset():
+    wall = {**_ep("bt", "goal_not_reached", 0.0245), "lateral_excess": 74e-6, "lateral_limit": 50e-6}
+    short = {**_ep("bt", "goal_not_reached", 0.020), "lateral_excess": 10e-6, "lateral_limit": 50e-6}
+    text = method_evidence([wall, short], ["object_a"])[0]
+    assert "2 claimed success the ground-truth goal refused (1 of them for the lateral test" in text
+    assert "a median 74 um beyond the rigid gap to a wall face, 50 um accepted" in text
+    assert "lateral test" not in method_evidence([short], ["object_a"])[0]
