@@ -23,7 +23,9 @@ def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
     denom = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # the interval always holds p; rounding alone can put the bound a hair inside it (k = n gave an upper bound
+    # of 1 - 1e-16, a negative error bar for Fig. 5)
+    return max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half))
 
 
 def bootstrap(statistic: Callable[..., float], groups: Sequence[Sequence[float] | np.ndarray], seed: int,

@@ -113,3 +113,21 @@ def test_report_is_deterministic_and_has_every_section():
                    "has not settled by the last update"):
         assert needle in text
     assert text.index("## III-A") < text.index("## III-C2")  # paper order, whatever the input order
+
+
+def test_wilson_interval_always_holds_the_rate():
+    # k = n rounded the upper bound to 1 - 1e-16 for 613 of n = 1..2000: Fig. 5's error bar went negative
+    for n in range(1, 400):
+        for k in (0, 1, n // 3, n - 1, n):
+            lo, hi = wilson(k, n)
+            assert 0.0 <= lo <= k / n <= hi <= 1.0
+    assert wilson(10, 10)[1] == 1.0
+
+
+def test_figure5_draws_when_every_episode_succeeds(tmp_path):
+    from skillspec.paper.figures import figure5
+
+    episodes = [{"method": m, "object": o, "success": True} for m in ("bt", "fsm") for o in ("object_b", "object_d")
+                for _ in range(10)]
+    path = figure5({"objects": ["object_b", "object_d"], "episodes": episodes}, tmp_path / "fig5.png")
+    assert path.stat().st_size > 1000
