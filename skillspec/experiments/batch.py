@@ -57,21 +57,28 @@ class EpisodeJob:
     file's own"""
 
     def _settings(self) -> dict[str, Any]:
-        settings = {"skill": self.skill, "task": self.task, "seed": self.seed, "params": self.params,
-                    "t_max": self.t_max}
-        if self.realism is not None:  # only when set: keys of jobs without it stay what they were
+        """What makes the result besides the files' content: seed, parameters, time limit (and realism)."""
+        settings = {"seed": self.seed, "params": self.params, "t_max": self.t_max}
+        if self.realism is not None:
             settings["realism"] = self.realism
         return settings
 
+    def _paths(self) -> dict[str, str]:
+        return {"skill": self.skill, "task": self.task}
+
     @property
     def key(self) -> str:
-        """Identity of the result: content digest + paths + seed + parameters + time limit."""
-        return record_key(self.content, self._settings())
+        """Identity of the result: content digest + seed + parameters + time limit, not where the files are
+        (a moved or re-cloned checkout reuses its records). Without a content digest yet, the paths stand in
+        for it so that two different files never share a key."""
+        settings = self._settings() if self.content else {**self._paths(), **self._settings()}
+        return record_key(self.content, settings)
 
     @property
     def identity(self) -> str:
-        """The same without the content: equal for a job and its stale record from before an edit."""
-        return digest(self._settings())
+        """The job's paths and settings without the content: equal for a job and its stale record from before
+        an edit of the same files."""
+        return digest({**self._paths(), **self._settings()})
 
 
 def stamped(jobs: Sequence[EpisodeJob]) -> list[EpisodeJob]:
@@ -166,7 +173,7 @@ def _run_locked(jobs: list[EpisodeJob], results_path: Path, workers: int | None,
                 job_fn: Callable[[EpisodeJob], dict[str, Any]] | None = None) -> list[dict[str, Any]]:
     earlier = load_results(results_path)
     done = {r["key"]: r for r in earlier}
-    todo = [j for j in jobs if j.key not in done]
+    todo = list({j.key: j for j in jobs if j.key not in done}.values())  # equal content and settings run once
     if on_stale is not None and todo:
         wanted = {j.identity for j in todo}
         stale = sum(EpisodeJob(**{k: v for k, v in r["job"].items() if k != "content"}).identity in wanted
@@ -195,7 +202,15 @@ def _run_locked(jobs: list[EpisodeJob], results_path: Path, workers: int | None,
                 for fut in pending:
                     fut.cancel()
                 raise
-    return [done[j.key] for j in jobs if j.key in done]
+    return [_labelled(done[j.key], j) for j in jobs if j.key in done]
+
+
+def _labelled(record: dict[str, Any], job: EpisodeJob) -> dict[str, Any]:
+    """``record`` as the result of ``job``: keys are content, so a record may come from a copy of the files
+    elsewhere (another checkout, a renamed copy); its result is ``job``'s, its labels are ``job``'s paths."""
+    if record["job"].get("skill") == job.skill and record["job"].get("task") == job.task:
+        return record
+    return {**record, "job": {**record["job"], "skill": job.skill, "task": job.task}}
 
 
 def _is_job(job: dict[str, Any]) -> bool:

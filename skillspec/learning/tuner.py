@@ -91,6 +91,16 @@ RolloutCallback = Callable[[int, str, dict[str, Any]], None]
 """``on_rollout(update, label, episode record)``; label is ``"mean"`` or ``"sample k"``."""
 
 
+PATH_FIELDS = ("skill", "task")
+"""checkpoint config fields that say where the files are, not what the run is (their content is ``content``):
+a moved or re-cloned checkout resumes its runs"""
+
+
+def _comparable(config: dict[str, Any]) -> dict[str, Any]:
+    """A checkpoint config without :data:`PATH_FIELDS`: what must be equal to resume."""
+    return {k: v for k, v in config.items() if k not in PATH_FIELDS}
+
+
 def episode_seed(seed: int, update: int, slot: int, repeat: int = 0) -> int:
     """Episode seed of one rollout, derived from (run seed, update, slot); slot 0 = mean, k + 1 = sample k.
 
@@ -198,8 +208,9 @@ def tune(skill_path: str | Path, task_path: str | Path, updates: int, n_samples:
 
     saved = _read_checkpoint(out / CHECKPOINT)
     if saved is not None:
-        if saved["config"] != json.loads(json.dumps(config)):
-            diff = sorted(k for k in config if saved["config"].get(k) != json.loads(json.dumps(config[k])))
+        now = _comparable(json.loads(json.dumps(config)))
+        if _comparable(saved["config"]) != now:
+            diff = sorted(k for k in now if saved["config"].get(k) != now[k])
             if "content" in diff:
                 raise CheckpointMismatch(f"{out}: holds a run of other content: the skill {skill_path} (or a "
                                          f"file it extends), the task {task_path} or the skillspec version "

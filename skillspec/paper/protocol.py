@@ -28,6 +28,7 @@ import numpy as np
 
 from skillspec.experiments.batch import EpisodeJob, run_batch, sampled_parameters
 from skillspec.experiments.executors import open_executor
+from skillspec.experiments.keys import file_content_digest
 from skillspec.paper.job import run_experiment_job
 from skillspec.paper.spec import Experiment, Profile
 from skillspec.spec.parameter_space import ParameterSpace
@@ -185,7 +186,8 @@ def _train(exp: Experiment, run: Run, profile: Profile, obj: Path, method: str, 
     from skillspec.learning.tuner import tune
 
     skill = exp.skill(method)
-    settings = {"skill": str(skill), "task": str(obj), "updates": profile.updates, "samples": profile.samples,
+    # the files' content, not their paths: a moved or re-cloned checkout finds its runs again
+    settings = {"content": file_content_digest(skill, obj), "updates": profile.updates, "samples": profile.samples,
                 "sigma": exp.spec.optimizer.sigma, "optimizer": exp.spec.optimizer.name, "seed": seed,
                 "t_max": profile.t_max, "distance_scale": exp.spec.cost.distance_scale, "start": start}
     if exp.realism is not None:  # only when set: directories of runs on the task files' own realism keep their names

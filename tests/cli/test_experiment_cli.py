@@ -144,3 +144,25 @@ def test_experiment_on_ray_gives_the_rows_of_the_process_executor(tmp_path):
         return text[text.index("## Definitions"):]
 
     assert claims("ray") == claims("local")
+
+
+def test_a_moved_checkout_reuses_every_episode(tmp_path):
+    """Results are keyed by content, not paths: the same experiments run from a copy of skills/ elsewhere (a
+    re-cloned or moved checkout) into the same --out run nothing again and write the same claims."""
+    import shutil
+
+    out = tmp_path / "exp"
+    args = ["--profile", "tiny", "--out", str(out), "--workers", "2", "--commit", "test", "--machine", "ci"]
+    first = _cli(*FILES[:2], *args)
+    assert first.returncode == 0, first.stdout + first.stderr
+    n_episodes = _episode_lines(out)
+    report = (out / "report.md").read_text()
+    tune_dirs = sorted(p.name for p in (out / "tune").iterdir())
+    moved = tmp_path / "elsewhere" / "skills"
+    shutil.copytree(ROOT / "skills", moved)
+    again = _cli(*(str(moved / "experiments" / Path(f).name) for f in FILES[:2]), *args)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert _episode_lines(out) == n_episodes  # nothing re-run, training runs resumed in place
+    assert sorted(p.name for p in (out / "tune").iterdir()) == tune_dirs  # the same training runs, none new
+    again_report = (out / "report.md").read_text()
+    assert again_report[again_report.index("## Definitions"):] == report[report.index("## Definitions"):]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -77,3 +78,27 @@ def test_sampled_parameters_are_seeded_and_paired_across_skills(tmp_path):
         by_seed.setdefault(r["job"]["seed"], []).append(r["parameters"])
     for k, (p_bt, p_fsm) in by_seed.items():
         assert p_bt == p_fsm == pytest.approx(a[k])  # the same sample for both skills, seed k
+
+
+def test_keys_follow_content_not_paths():
+    here = EpisodeJob("skills/a.yaml", "skills/tasks/t.yaml", 3, {"K": 1.0}, content="c0ffee")
+    moved = EpisodeJob("/elsewhere/skills/a.yaml", "/elsewhere/skills/tasks/t.yaml", 3, {"K": 1.0}, content="c0ffee")
+    assert here.key == moved.key  # a moved checkout reuses its records
+    assert here.identity != moved.identity  # stale-record accounting still tells the files apart
+    assert EpisodeJob("a.yaml", "t.yaml", 3, content="beef").key != EpisodeJob("a.yaml", "t.yaml", 3, content="c0ffee").key
+    assert EpisodeJob("a.yaml", "t.yaml", 3, content="c0ffee").key != EpisodeJob("a.yaml", "t.yaml", 4, content="c0ffee").key
+    # no content digest yet: the paths stand in for it, two files never share a key
+    assert EpisodeJob("a.yaml", "t.yaml", 3).key != EpisodeJob("b.yaml", "t.yaml", 3).key
+
+
+def test_a_copy_of_a_skill_reuses_the_record_under_its_own_name(tmp_path):
+    shutil.copytree(ROOT / "skills", tmp_path / "skills")
+    copy = tmp_path / "skills" / "my_bt.yaml"
+    (tmp_path / "skills" / "insertion_bt.yaml").rename(copy)  # the same content under another name and folder
+    out = tmp_path / "r.jsonl"
+    seen = []
+    records = run_batch([EpisodeJob(BT, TASK_A, 0, t_max=0.2), EpisodeJob(str(copy), TASK_A, 0, t_max=0.2)], out,
+                        workers=1, on_result=lambda r, d, n: seen.append(r))
+    assert len(seen) == 1 and len(load_results(out)) == 1  # one content, one episode
+    assert [r["job"]["skill"] for r in records] == [BT, str(copy)]  # each labelled with its own file
+    assert [g.skill for g in summarize(records)] == ["insertion_bt", "my_bt"]
