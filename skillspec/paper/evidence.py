@@ -85,8 +85,8 @@ def _refusal_detail(refused: list[dict[str, Any]]) -> str:
     if not lateral:
         return ""
     excess, limit = _median(lateral, "lateral_excess"), _median(lateral, "lateral_limit")
-    return (f" ({len(lateral)} of them for the lateral test: the tip a median {1e6 * excess:.0f} um beyond the "
-            f"rigid gap to a wall face, {1e6 * limit:.0f} um accepted)")
+    return (f" ({len(lateral)} of them for the lateral test: the tip a median {1e6 * excess:.3g} um beyond the "
+            f"rigid gap to a wall face, {1e6 * limit:.3g} um accepted)")
 
 
 def _failure_sentence(episodes: list[dict[str, Any]]) -> str:
