@@ -21,7 +21,7 @@ MARKER = ".skillspec-experiment"
 def experiment(
     files: Annotated[list[Path], typer.Argument(help="Experiment file(s) (skills/experiments/*.yaml).")],
     out: Annotated[Path, typer.Option("-o", "--out", help="Output directory; a run there is resumed.")],
-    profile: Annotated[str, typer.Option(help="tiny (CI) | quick (~15 min on 2 cores) | full (the paper's).")] = "quick",
+    profile: Annotated[str, typer.Option(help="tiny (CI) | quick (11-45 min on 2 cores) | full (the paper's, ~2 h).")] = "quick",
     executor: ExecutorOption = "process",
     ray_address: RayAddressOption = None,
     workers: Annotated[int | None, typer.Option(min=1, help="Worker processes (default: 2).")] = None,

@@ -75,6 +75,12 @@ class EpisodeJob:
         return record_key(self.content, settings)
 
     @property
+    def legacy_key(self) -> str:
+        """The key records had before keys left the paths out (skill and task paths in the settings): still
+        looked up, so that results written then are reused instead of run again."""
+        return record_key(self.content, {**self._paths(), **self._settings()})
+
+    @property
     def identity(self) -> str:
         """The job's paths and settings without the content: equal for a job and its stale record from before
         an edit of the same files."""
@@ -173,7 +179,11 @@ def _run_locked(jobs: list[EpisodeJob], results_path: Path, workers: int | None,
                 job_fn: Callable[[EpisodeJob], dict[str, Any]] | None = None) -> list[dict[str, Any]]:
     earlier = load_results(results_path)
     done = {r["key"]: r for r in earlier}
-    todo = list({j.key: j for j in jobs if j.key not in done}.values())  # equal content and settings run once
+
+    def found(job: EpisodeJob) -> dict[str, Any] | None:
+        return done.get(job.key) or done.get(job.legacy_key)
+
+    todo = list({j.key: j for j in jobs if found(j) is None}.values())  # equal content and settings run once
     if on_stale is not None and todo:
         wanted = {j.identity for j in todo}
         stale = sum(EpisodeJob(**{k: v for k, v in r["job"].items() if k != "content"}).identity in wanted
@@ -202,7 +212,7 @@ def _run_locked(jobs: list[EpisodeJob], results_path: Path, workers: int | None,
                 for fut in pending:
                     fut.cancel()
                 raise
-    return [_labelled(done[j.key], j) for j in jobs if j.key in done]
+    return [_labelled(r, j) for j in jobs if (r := found(j)) is not None]
 
 
 def _labelled(record: dict[str, Any], job: EpisodeJob) -> dict[str, Any]:

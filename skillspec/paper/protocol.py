@@ -174,10 +174,27 @@ def fit_gaussian(samples: list[np.ndarray], fallback_mean: np.ndarray,
 
 # ---- III-B: learning --------------------------------------------------------------------------------------
 
-def _tune_dir(run: Run, exp: Experiment, obj: Path, method: str, tag: str, repeat: int,
-              settings: dict[str, Any]) -> Path:
+def tune_dir_name(obj: Path, method: str, tag: str, repeat: int, settings: dict[str, Any]) -> str:
+    """Folder name of one training run under ``DIR/tune``: object, method, tag, repeat, settings digest."""
     digest = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:10]
-    return run.out / "tune" / f"{obj.stem}-{method}-{tag}-r{repeat}-{digest}"
+    return f"{obj.stem}-{method}-{tag}-r{repeat}-{digest}"
+
+
+def _tune_dir(run: Run, obj: Path, method: str, tag: str, repeat: int, settings: dict[str, Any],
+              legacy: dict[str, Any], content: str) -> Path:
+    """The run's folder. Folders named before names left the paths out (``legacy`` settings: skill and task
+    paths instead of the content) are still used when their checkpoint holds this content, so that runs
+    from then resume instead of starting again."""
+    out = run.out / "tune" / tune_dir_name(obj, method, tag, repeat, settings)
+    old = run.out / "tune" / tune_dir_name(obj, method, tag, repeat, legacy)
+    if not out.exists() and (old / "checkpoint.json").is_file():
+        try:
+            saved = json.loads((old / "checkpoint.json").read_text(encoding="utf-8"))["config"]["content"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return out  # unreadable: start in the new folder, leave the old one alone
+        if saved == content:
+            return old
+    return out
 
 
 def _train(exp: Experiment, run: Run, profile: Profile, obj: Path, method: str, repeat: int, tag: str,
@@ -186,13 +203,16 @@ def _train(exp: Experiment, run: Run, profile: Profile, obj: Path, method: str, 
     from skillspec.learning.tuner import tune
 
     skill = exp.skill(method)
-    # the files' content, not their paths: a moved or re-cloned checkout finds its runs again
-    settings = {"content": file_content_digest(skill, obj), "updates": profile.updates, "samples": profile.samples,
-                "sigma": exp.spec.optimizer.sigma, "optimizer": exp.spec.optimizer.name, "seed": seed,
-                "t_max": profile.t_max, "distance_scale": exp.spec.cost.distance_scale, "start": start}
+    common = {"updates": profile.updates, "samples": profile.samples, "sigma": exp.spec.optimizer.sigma,
+              "optimizer": exp.spec.optimizer.name, "seed": seed, "t_max": profile.t_max,
+              "distance_scale": exp.spec.cost.distance_scale, "start": start}
     if exp.realism is not None:  # only when set: directories of runs on the task files' own realism keep their names
-        settings["realism"] = exp.realism
-    out = _tune_dir(run, exp, obj, method, tag, repeat, settings)
+        common["realism"] = exp.realism
+    # named by the files' content, not their paths: a moved or re-cloned checkout finds its runs again
+    content = file_content_digest(skill, obj, exp.realism)  # what the tuner's checkpoint records
+    settings = {"content": file_content_digest(skill, obj), **common}
+    out = _tune_dir(run, obj, method, tag, repeat, settings, {"skill": str(skill), "task": str(obj), **common},
+                    content)
 
     def on_rollout(update: int, label: str, r: dict[str, Any]) -> None:
         if run.progress is not None:

@@ -46,7 +46,7 @@ class Profile(StrictModel):
 
 class Profiles(StrictModel):
     tiny: Profile = Field(description="what CI runs (a minute or less)")
-    quick: Profile = Field(description="about 15 minutes on 2 idle cores")
+    quick: Profile = Field(description="a few thousand episodes: about 11 minutes on `ideal`, 20-45 on `franka` (2 cores)")
     full: Profile = Field(description="the paper's protocol")
 
 

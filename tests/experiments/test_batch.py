@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from skillspec.experiments.batch import EpisodeJob, load_results, run_batch, summarize
+from skillspec.experiments.batch import EpisodeJob, load_results, run_batch, stamped, summarize
 
 ROOT = Path(__file__).resolve().parents[2]
 BT = str(ROOT / "skills" / "insertion_bt.yaml")
@@ -102,3 +102,16 @@ def test_a_copy_of_a_skill_reuses_the_record_under_its_own_name(tmp_path):
     assert len(seen) == 1 and len(load_results(out)) == 1  # one content, one episode
     assert [r["job"]["skill"] for r in records] == [BT, str(copy)]  # each labelled with its own file
     assert [g.skill for g in summarize(records)] == ["insertion_bt", "my_bt"]
+
+
+def test_records_keyed_with_paths_before_are_still_reused(tmp_path):
+    """Records written when keys held the skill and task paths are found by their old key, not run again."""
+    out = tmp_path / "r.jsonl"
+    job = EpisodeJob(BT, TASK_A, 0, t_max=0.2)
+    (record,) = run_batch([job], out, workers=1)
+    (stamped_job,) = stamped([job])
+    assert record["key"] == stamped_job.key != stamped_job.legacy_key
+    out.write_text(json.dumps({**record, "key": stamped_job.legacy_key}) + "\n")  # as written before
+    seen = []
+    (again,) = run_batch([job], out, workers=1, on_result=lambda r, d, n: seen.append(r))
+    assert seen == [] and again["outcome"] == record["outcome"] and again["t_exe"] == record["t_exe"]
