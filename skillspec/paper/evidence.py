@@ -53,13 +53,18 @@ def _median(episodes: list[dict[str, Any]], field: str) -> float | None:
     return float(np.median(v)) if v else None
 
 
-def failure_counts(episodes: list[dict[str, Any]]) -> dict[str, int]:
-    """``{class: count}`` of the failed episodes, every class present (0 when none)."""
-    counts = dict.fromkeys(FAILURE_CLASSES, 0)
+def failures_by_class(episodes: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """``{class: failed episodes}``, every class present (empty when none)."""
+    groups: dict[str, list[dict[str, Any]]] = {cls: [] for cls in FAILURE_CLASSES}
     for e in episodes:
         if not e["success"]:
-            counts[failure_class(e)] += 1
-    return counts
+            groups[failure_class(e)].append(e)
+    return groups
+
+
+def failure_counts(episodes: list[dict[str, Any]]) -> dict[str, int]:
+    """``{class: count}`` of the failed episodes, every class present (0 when none)."""
+    return {cls: len(group) for cls, group in failures_by_class(episodes).items()}
 
 
 def _success_sentence(successes: list[dict[str, Any]]) -> str:
@@ -93,16 +98,15 @@ def _failure_sentence(episodes: list[dict[str, Any]]) -> str:
     failures = [e for e in episodes if not e["success"]]
     if not failures:
         return "no failures"
-    counts = failure_counts(episodes)
     parts = []
-    for cls in FAILURE_CLASSES:
-        if counts[cls]:
-            text = f"{counts[cls]} {_CLASS_TEXT[cls]}"
+    for cls, group in failures_by_class(episodes).items():
+        if group:
+            text = f"{len(group)} {_CLASS_TEXT[cls]}"
             if cls == "in hole":
-                depth = _median([e for e in failures if failure_class(e) == cls], "final_depth")
+                depth = _median(group, "final_depth")
                 text += f" at median {1000 * depth:.1f} mm" if depth is not None else ""
             if cls == "refused":
-                text += _refusal_detail([e for e in failures if failure_class(e) == cls])
+                text += _refusal_detail(group)
             parts.append(text)
     timeouts = sum(e.get("outcome") == "timeout" for e in failures)
     return f"{len(failures)} failures: " + "; ".join(parts) + f" ({timeouts} of them ran to the time limit)"

@@ -174,27 +174,29 @@ def fit_gaussian(samples: list[np.ndarray], fallback_mean: np.ndarray,
 
 # ---- III-B: learning --------------------------------------------------------------------------------------
 
-def tune_dir_name(obj: Path, method: str, tag: str, repeat: int, settings: dict[str, Any]) -> str:
+def _tune_dir_name(obj: Path, method: str, tag: str, repeat: int, settings: dict[str, Any]) -> str:
     """Folder name of one training run under ``DIR/tune``: object, method, tag, repeat, settings digest."""
     digest = hashlib.sha1(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:10]
     return f"{obj.stem}-{method}-{tag}-r{repeat}-{digest}"
 
 
-def _tune_dir(run: Run, obj: Path, method: str, tag: str, repeat: int, settings: dict[str, Any],
-              legacy: dict[str, Any], content: str) -> Path:
-    """The run's folder. Folders named before names left the paths out (``legacy`` settings: skill and task
-    paths instead of the content) are still used when their checkpoint holds this content, so that runs
-    from then resume instead of starting again."""
-    out = run.out / "tune" / tune_dir_name(obj, method, tag, repeat, settings)
-    old = run.out / "tune" / tune_dir_name(obj, method, tag, repeat, legacy)
-    if not out.exists() and (old / "checkpoint.json").is_file():
-        try:
-            saved = json.loads((old / "checkpoint.json").read_text(encoding="utf-8"))["config"]["content"]
-        except (OSError, ValueError, KeyError, TypeError):
-            return out  # unreadable: start in the new folder, leave the old one alone
-        if saved == content:
-            return old
-    return out
+def _tune_dir(run: Run, obj: Path, method: str, tag: str, repeat: int, common: dict[str, Any], content: str,
+              paths: dict[str, str]) -> Path:
+    """The run's folder, named by ``content`` (the tuner's digest of skill, task and realism) and the
+    ``common`` settings. A folder named the earlier way (the skill and task ``paths`` instead of the content)
+    is still used when its checkpoint holds this content, so that runs from then resume."""
+    from skillspec.learning.checkpoint_file import CheckpointError, read_checkpoint
+    from skillspec.learning.tuner import CHECKPOINT, CHECKPOINT_VERSION
+
+    out = run.out / "tune" / _tune_dir_name(obj, method, tag, repeat, {"content": content, **common})
+    old = run.out / "tune" / _tune_dir_name(obj, method, tag, repeat, {**paths, **common})
+    if out.exists() or not old.exists():
+        return out
+    try:
+        saved = read_checkpoint(old / CHECKPOINT, CHECKPOINT_VERSION)
+    except CheckpointError:
+        return out  # not a checkpoint we can read: start in the new folder, leave the old one alone
+    return old if saved is not None and saved["config"].get("content") == content else out
 
 
 def _train(exp: Experiment, run: Run, profile: Profile, obj: Path, method: str, repeat: int, tag: str,
@@ -209,10 +211,8 @@ def _train(exp: Experiment, run: Run, profile: Profile, obj: Path, method: str, 
     if exp.realism is not None:  # only when set: directories of runs on the task files' own realism keep their names
         common["realism"] = exp.realism
     # named by the files' content, not their paths: a moved or re-cloned checkout finds its runs again
-    content = file_content_digest(skill, obj, exp.realism)  # what the tuner's checkpoint records
-    settings = {"content": file_content_digest(skill, obj), **common}
-    out = _tune_dir(run, obj, method, tag, repeat, settings, {"skill": str(skill), "task": str(obj), **common},
-                    content)
+    out = _tune_dir(run, obj, method, tag, repeat, common, file_content_digest(skill, obj, exp.realism),
+                    {"skill": str(skill), "task": str(obj)})
 
     def on_rollout(update: int, label: str, r: dict[str, Any]) -> None:
         if run.progress is not None:
