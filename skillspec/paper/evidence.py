@@ -44,7 +44,8 @@ def failure_class(episode: dict[str, Any]) -> str:
     return "surface" if depth is None or depth < SURFACE_DEPTH else "in hole"
 
 
-def _select(episodes: Iterable[dict[str, Any]], method: str, obj: str | None) -> list[dict[str, Any]]:
+def select(episodes: Iterable[dict[str, Any]], method: str, obj: str | None = None) -> list[dict[str, Any]]:
+    """The episodes of ``method`` (on ``obj``; every object when None)."""
     return [e for e in episodes if e["method"] == method and (obj is None or e["object"] == obj)]
 
 
@@ -117,7 +118,7 @@ def method_evidence(episodes: list[dict[str, Any]], objects: list[str]) -> list[
     lines = []
     for obj in objects:
         for m in METHODS:
-            sel = _select(episodes, m, obj)
+            sel = select(episodes, m, obj)
             if sel:
                 ok = [e for e in sel if e["success"]]
                 lines.append(f"- {obj}, {m.upper()} ({len(sel)} episodes): {_success_sentence(ok)}; "
@@ -127,7 +128,7 @@ def method_evidence(episodes: list[dict[str, Any]], objects: list[str]) -> list[
 
 def largest_failure_difference(episodes: list[dict[str, Any]], obj: str | None = None) -> str:
     """The failure class whose count differs most between the methods, as a sentence (rates per episode)."""
-    sel = {m: _select(episodes, m, obj) for m in METHODS}
+    sel = {m: select(episodes, m, obj) for m in METHODS}
     if not all(sel.values()):
         return ""
     counts = {m: failure_counts(sel[m]) for m in METHODS}
@@ -144,7 +145,7 @@ def phase_difference(episodes: list[dict[str, Any]], obj: str | None = None) -> 
     """Which phase of the successes (before contact, inserting) differs more between the methods."""
     med = {}
     for m in METHODS:
-        ok = [e for e in _select(episodes, m, obj) if e["success"]]
+        ok = [e for e in select(episodes, m, obj) if e["success"]]
         med[m] = (_median(ok, "t_pre_insertion"), _median(ok, "t_insertion"))
     if any(v is None for m in METHODS for v in med[m]):
         return ""

@@ -27,6 +27,7 @@ from skillspec.paper.evidence import (
     largest_failure_difference,
     method_evidence,
     phase_difference,
+    select,
 )
 from skillspec.paper.figures import FIGURES, curves_by_method
 from skillspec.paper.stats import (
@@ -86,13 +87,12 @@ def _fmt(v: float, unit: str) -> str:
 
 
 def _succ(episodes: list[dict[str, Any]], method: str, obj: str | None = None) -> np.ndarray:
-    return np.array([float(e["success"]) for e in episodes if e["method"] == method
-                     and (obj is None or e["object"] == obj)])
+    return np.array([float(e["success"]) for e in select(episodes, method, obj)])
 
 
 def _field(episodes: list[dict[str, Any]], method: str, field: str, obj: str | None = None) -> np.ndarray:
-    return np.array([e[field] for e in episodes if e["method"] == method and e["success"]
-                     and e[field] is not None and (obj is None or e["object"] == obj)], dtype=float)
+    return np.array([e[field] for e in select(episodes, method, obj) if e["success"] and e[field] is not None],
+                    dtype=float)
 
 
 def _diff(a: np.ndarray, b: np.ndarray) -> float:
@@ -198,11 +198,10 @@ def _outcomes(episodes: list[dict[str, Any]], method: str, obj: str | None = Non
     """Outcome counts, and how deep the failures got (median final depth, mm): the evidence for a miss."""
     counts: dict[str, int] = {}
     depths = []
-    for e in episodes:
-        if e["method"] == method and (obj is None or e["object"] == obj):
-            counts[e["outcome"]] = counts.get(e["outcome"], 0) + 1
-            if not e["success"] and e.get("final_depth") is not None:
-                depths.append(1000 * e["final_depth"])
+    for e in select(episodes, method, obj):
+        counts[e["outcome"]] = counts.get(e["outcome"], 0) + 1
+        if not e["success"] and e.get("final_depth") is not None:
+            depths.append(1000 * e["final_depth"])
     text = ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) or "none"
     return text + (f"; failures' median final depth {np.median(depths):.1f} mm" if depths else "")
 
