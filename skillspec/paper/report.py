@@ -225,7 +225,8 @@ def _rate_table(episodes: list[dict[str, Any]], objects: list[str]) -> list[str]
 
 def _section(r: dict[str, Any], claims: list[Claim]) -> list[str]:
     kind = r["experiment"]
-    sizes = ", ".join(f"{k} {v}" for k, v in r["profile_sizes"].items() if k in RELEVANT[kind])
+    # in RELEVANT's order, not the dict's: results re-read from results.json have sorted keys
+    sizes = ", ".join(f"{k} {r['profile_sizes'][k]}" for k in RELEVANT[kind] if k in r["profile_sizes"])
     lines = [f"## {TITLES[kind]} (`{r['name']}`)", "",
              f"Profile `{r['profile']}` ({sizes}); seed {r['seed']}; optimiser `{r['optimizer']['name']}` "
              f"(initial std {r['optimizer']['sigma']:g} of each box); skills {r['skills']['bt']} vs {r['skills']['fsm']}.",

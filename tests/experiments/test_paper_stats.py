@@ -131,3 +131,13 @@ def test_figure5_draws_when_every_episode_succeeds(tmp_path):
                 for _ in range(10)]
     path = figure5({"objects": ["object_b", "object_d"], "episodes": episodes}, tmp_path / "fig5.png")
     assert path.stat().st_size > 1000
+
+
+def test_report_does_not_depend_on_the_order_of_the_profile_sizes():
+    """In memory the sizes come in the model's order, re-read from results.json sorted: the same text."""
+    header = {"commit": "abc"}
+    a, b = _results(), _results()
+    for r, sizes in ((a[1], {"sets": 10, "fsm_samples": 20}), (b[1], {"fsm_samples": 20, "sets": 10})):
+        r["profile_sizes"] = sizes
+    assert render(a, header) == render(b, header)
+    assert "(sets 10, fsm_samples 20)" in render(b, header)
