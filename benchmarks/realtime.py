@@ -89,6 +89,8 @@ class PacedReplay:
         self._times = [s.time for s in recorded.states]
         self._x_true = sim.tcp_in_hole(True)
         self.compute_ns, self.count = compute_ns, 0
+        self.tick_index = np.zeros(len(compute_ns), dtype=np.int64)
+        """Per measured tick: the index, in the recorded episode, of the state that tick computed on."""
         self._i = 0
         self._returned = 0
         self._deadline = 0.0
@@ -105,6 +107,7 @@ class PacedReplay:
         if self._returned and self.count < len(self.compute_ns):
             self.compute_ns[self.count] = now - self._returned
             self.cpu_ns[self.count] = cpu - self._returned_cpu
+            self.tick_index[self.count] = self._i
             self.count += 1
         if not self._returned:
             self._deadline = time.perf_counter() + self.dt
@@ -150,6 +153,25 @@ def paced(recorded: Recorder, task: Path, seed: int, seconds: float, gc_mode: st
     while backend.count < n:
         run_episode(SKILL, task, seed=seed, backend=backend, gc_mode=gc_mode, record=True)
     return compute[:backend.count], cpu[:backend.count]
+
+
+def slowest_ticks(recorded: Recorder, task: Path, seed: int, episodes: int, top: int) -> list[tuple[int, float, float]]:
+    """The ``top`` ticks of the recorded episode with the highest mean compute, unpaced, gc off, over
+    ``episodes`` replays: (tick index, mean CPU us, min CPU us). A tick that is slow in every replay is slow
+    because of what the stack does there (a transition), not because of the machine."""
+    n = episodes * (len(recorded.states) - 1)
+    compute, cpu = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    backend = PacedReplay(recorded, compute, cpu, pace=False)
+    for _ in range(episodes):
+        run_episode(SKILL, task, seed=seed, backend=backend, gc_mode="off", record=True)
+    index, us = backend.tick_index[:backend.count], cpu[:backend.count] / 1e3
+    size = len(recorded.states)
+    total, count = np.bincount(index, us, size), np.bincount(index, minlength=size)
+    mean = total / np.maximum(count, 1)
+    low = np.full(size, np.inf)
+    np.minimum.at(low, index, us)
+    order = np.argsort(mean)[::-1][:top]
+    return [(int(i), float(mean[i]), float(low[i])) for i in order]
 
 
 def proc_cpu_s(pid: int) -> float:
@@ -278,12 +300,24 @@ def main() -> None:
     parser.add_argument("--franky-only", action="store_true", help="only the franky-sim episode")
     parser.add_argument("--spin", action="store_true",
                         help="pace by spinning the whole period instead of sleeping (keeps the core and its caches)")
+    parser.add_argument("--slowest-ticks", type=int, default=0, metavar="N",
+                        help="only: the N slowest ticks of the episode by mean CPU time, unpaced, gc off, over "
+                             "--replays replays (which ticks are slow every time)")
+    parser.add_argument("--replays", type=int, default=10)
     parser.add_argument("--unpaced-seconds", type=float, default=12.0,
                         help="also the same loop unpaced (no sleep: the issue's baseline), s per mode; 0: skip")
     args = parser.parse_args()
     if args.franky_only:
         args.gc, args.unpaced_seconds, args.franky = [], 0.0, True
     recorded = record_episode(args.task, args.seed) if args.gc else None
+    if args.slowest_ticks:
+        rows = slowest_ticks(recorded, args.task, args.seed, args.replays, args.slowest_ticks)
+        everything = np.percentile([m for _, m, _ in slowest_ticks(recorded, args.task, args.seed, 1,
+                                                                    len(recorded.states))], [50, 99])
+        print(f"unpaced, gc off, {args.replays} replays: median tick {everything[0]:.1f} us CPU, p99 "
+              f"{everything[1]:.1f}; the {args.slowest_ticks} slowest ticks by mean (tick: mean / min us CPU):")
+        print("  " + ", ".join(f"{i}: {m:.1f} / {lo:.1f}" for i, m, lo in rows))
+        return
     if args.gc:
         print(f"paced 1 kHz loop, {args.seconds:g} s per mode, compute per tick (tree + estimator + controller + "
               "context + monitor/trace; no physics):")

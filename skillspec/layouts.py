@@ -71,7 +71,7 @@ STEP_VIEWS: tuple[str, ...] = ("qpos", "qvel", "qfrc_applied", "qfrc_passive", "
 of the TCP site, the peg's cfrc_ext, the subtree com it refers to, RobotState.packed (backends/step_kernel.py)."""
 CONTEXT_VIEWS: tuple[str, ...] = ("x_task", "v_task", "wrench_ext_task", "wrench_ext_task_filtered",
                                   "wrench_robot_task", "wrench_ff_task", "scalars", "command", "tool_rotation_d",
-                                  "wrench_offset_task")
+                                  "wrench_offset_task", "position_d_task")
 """The arrays ContextKernel binds, in the order of its ``views`` argument: SkillContext's attributes of these
 names, ``command`` being ImpedanceCommand.packed (primitives/context.py)."""
 

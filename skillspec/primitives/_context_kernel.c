@@ -8,7 +8,7 @@
 /* SkillContext.scalars layout: SC_* macros generated from skillspec/layouts.py */
 #include "ss_layouts.h"
 
-/* the views argument, in layouts.CONTEXT_VIEWS order: V_X_TASK ... V_WRENCH_OFFSET_TASK */
+/* the views argument, in layouts.CONTEXT_VIEWS order: V_X_TASK ... V_POSITION_D_TASK */
 enum { SS_CONTEXT_VIEWS(SS_VIEW_INDEX) NVIEWS };
 static const char *view_names[NVIEWS] = {SS_CONTEXT_VIEWS(SS_VIEW_NAME)};
 
@@ -57,7 +57,7 @@ static int ContextKernel_init(ContextKernel *self, PyObject *args, PyObject *kw)
     const Py_ssize_t sizes[NVIEWS] = {
         [V_X_TASK] = 3, [V_V_TASK] = 3, [V_WRENCH_EXT_TASK] = 6, [V_WRENCH_EXT_TASK_FILTERED] = 6,
         [V_WRENCH_ROBOT_TASK] = 6, [V_WRENCH_FF_TASK] = 6, [V_SCALARS] = SC_SIZE, [V_COMMAND] = cmd_size,
-        [V_TOOL_ROTATION_D] = 9, [V_WRENCH_OFFSET_TASK] = 6,
+        [V_TOOL_ROTATION_D] = 9, [V_WRENCH_OFFSET_TASK] = 6, [V_POSITION_D_TASK] = 3,
     };
     for (int i = 0; i < NVIEWS; i++) {
         self->v[i] = ss_buffer(PyTuple_GET_ITEM(views, i), sizes[i], view_names[i], &self->views[i],
@@ -133,6 +133,7 @@ static PyObject *ContextKernel_command_task(ContextKernel *self, PyObject *const
         if (!ff) { PyBuffer_Release(&vp); return NULL; }
     }
     double *cmd = self->v[V_COMMAND], *wff = self->v[V_WRENCH_FF_TASK], rp[3];
+    memmove(self->v[V_POSITION_D_TASK], p, sizeof(double) * 3); /* memmove: p may be that array itself */
     ss_rot_vec(self->rot, p, rp);
     for (int i = 0; i < 3; i++) cmd[self->cmd_pos + i] = self->origin[i] + rp[i];
     memcpy(cmd + self->cmd_rot, self->v[V_TOOL_ROTATION_D], sizeof(double) * 9);

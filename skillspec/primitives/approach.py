@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from skillspec.model import bounds as B
@@ -44,7 +46,7 @@ class Approach:
         ctx = self.ctx
         self._start = ctx.x_task.copy()
         self._t0 = ctx.time
-        self._duration = float(np.linalg.norm(self.target - self._start)) / self.args.speed
+        self._duration = math.dist(self.target, self._start) / self.args.speed  # math.dist: no BLAS, same on every CPU
         return self.on_running(node)
 
     def on_running(self, node: object = None) -> int:
@@ -52,7 +54,7 @@ class Approach:
         s = 1.0 if self._duration <= 0.0 else min(1.0, (ctx.time - self._t0) / self._duration)
         ctx.command_task(self._start + s * (self.target - self._start), a.stiffness_translational,
                          a.stiffness_rotational)
-        if s >= 1.0 and np.linalg.norm(ctx.x_task - self.target) <= a.tolerance:
+        if s >= 1.0 and math.dist(ctx.x_task, self.target) <= a.tolerance:
             return SUCCESS
         return RUNNING
 

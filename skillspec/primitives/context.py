@@ -65,6 +65,7 @@ class SkillContext:
         wrench_ext_task_filtered: the same, low-pass filtered with time constant ``force_filter_tau`` s.
         wrench_robot_task: wrench the robot exerts on the peg, F_r and tau_r of Eq. 8, task frame (6,), N, Nm.
         wrench_ff_task: the feed-forward wrench last commanded, task frame (6,), N, Nm (Push keeps it).
+        position_d_task: the set-point x_d last commanded, task frame (3,), m (zeros before the first).
         insertion_start: time contact was established, s (None during pre-insertion).
     """
 
@@ -96,6 +97,7 @@ class SkillContext:
         self.wrench_robot_task = np.zeros(6)
         self.wrench_ff_task = np.zeros(6)
         self.wrench_offset_task = np.zeros(6)
+        self.position_d_task = np.zeros(3)
         self.scalars = np.zeros(SCALARS_SIZE)
         """Per-tick scalars written by observe (layout ``SCALARS``; other kernels may bind it)."""
         self.insertion_start: float | None = None
@@ -174,8 +176,13 @@ class SkillContext:
         self._command_task(position_task, stiffness_translational, stiffness_rotational, wrench_ff_task)
 
     def desired_position_task(self) -> np.ndarray:
-        """The current set-point x_d in the task frame (3,), m."""
-        return self._rot_t @ (self.command.position_d - self.task_origin)
+        """The current set-point x_d in the task frame (3,), m: a copy of ``position_d_task``.
+
+        Kept as ``command_task`` received it, not rotated back from the base-frame command: that round trip
+        was a BLAS ``dgemv`` whose rounding depends on the CPU and which, cold at a primitive's start, cost
+        ~15-35 us of the slowest ticks (docs/performance.md, "Transition ticks").
+        """
+        return self.position_d_task.copy()
 
     def begin_insertion(self) -> None:
         """Mark the end of pre-insertion (contact established) and start the estimator there."""

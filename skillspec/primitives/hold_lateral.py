@@ -17,7 +17,7 @@ class HoldLateral:
         self._hold = kernel_arrays(3)
 
     def _start_hold(self) -> None:
-        self._hold[:] = self.ctx.desired_position_task()  # in place: the kernel has seen this array already
+        self._hold[:] = self.ctx.position_d_task  # in place: the kernel has seen this array already
 
     def _set_point(self) -> np.ndarray:
         self._hold[2] = self.ctx.x_task[2]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
 from pydantic import Field
 
 from skillspec.control.command import DEFAULT_STIFFNESS_ROTATIONAL, DEFAULT_STIFFNESS_TRANSLATIONAL
@@ -31,9 +30,9 @@ class PushArgs(LeafArgs):
 
 #: components of the task-frame wrench [Fx, Fy, Fz, Mx, My, Mz] that Push holds, per ``keep``
 PUSH_KEEP = {
-    "wrench": np.ones(6),
-    "force": np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]),
-    "axial": np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+    "wrench": (1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
+    "force": (1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
+    "axial": (0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
 }
 
 
@@ -51,7 +50,11 @@ class Push(HoldLateral):
 
     def on_start(self, node: object = None) -> int:
         self._start_hold()
-        np.multiply(self.ctx.wrench_ff_task, PUSH_KEEP[self.args.keep], out=self._wrench)
+        # element by element, not np.multiply: a ufunc first called at this rare transition is cold and
+        # cost ~10-20 us of the tick (docs/performance.md, "Transition ticks"); same products, bit for bit
+        ff, wrench = self.ctx.wrench_ff_task, self._wrench
+        for i, keep in enumerate(PUSH_KEEP[self.args.keep]):
+            wrench[i] = ff[i] * keep
         if self.args.push_force is not None:
             self._wrench[2] = self.args.push_force
         return self.on_running(node)

@@ -89,6 +89,27 @@ def test_context_observe_equals_the_plain_formulas() -> None:
         assert_close(ctx.command.wrench_ff[3:], frame[:3, :3] @ ff[3:])
 
 
+def test_the_set_point_reads_back_exactly_as_commanded() -> None:
+    """``desired_position_task`` is the task-frame set-point itself, bit for bit (Contact, Wiggle and Push
+    start from it), not a rotation back from the base-frame command, whose rounding depended on the CPU's
+    BLAS kernel; the primitive's own array may be passed back in (Push and Wiggle hold ``_hold``)."""
+    rng = np.random.default_rng(4)
+    frame = np.eye(4)
+    frame[:3, :3], frame[:3, 3] = _random_rotation(rng), rng.normal(size=3)
+    ctx = SkillContext(frame, ContactStateEstimator(), tare_wrench=False)
+    np.testing.assert_array_equal(ctx.desired_position_task(), np.zeros(3))  # before any command: the origin
+    for _ in range(200):
+        p = rng.normal(size=3) * 0.05
+        ctx.command_task(p, 500.0, 20.0)
+        got = ctx.desired_position_task()
+        assert got.tobytes() == p.tobytes()
+        got += 1.0  # a copy: the caller may change it
+        assert ctx.position_d_task.tobytes() == p.tobytes()
+    held = ctx.position_d_task
+    ctx.command_task(held, 500.0, 20.0)  # the bound array itself as the argument
+    assert ctx.position_d_task.tobytes() == p.tobytes()
+
+
 def test_lissajous_in_place_equals_the_formula() -> None:
     rng = np.random.default_rng(4)
     a, f, ph = rng.uniform(0.1, 5, 5), rng.uniform(0.1, 2, 5), rng.uniform(0, 6, 5)
