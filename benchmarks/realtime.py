@@ -260,9 +260,19 @@ def client_parts(backend: Any) -> dict[str, float]:
     return out
 
 
-def franky_episode(task: Path, seed: int) -> dict[str, Any]:
+def pin_process(pid: int, cpus: set[int]) -> None:
+    """Restrict every thread of process ``pid`` (``/proc/<pid>/task``) to ``cpus``."""
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        os.sched_setaffinity(int(tid), cpus)
+
+
+def franky_episode(task: Path, seed: int, cores: tuple[int, int] | None = None) -> dict[str, Any]:
     """One BT episode through pylibfranka against our franky-sim launcher (a separate process), with the
-    client's per-tick segments, the server's CPU time over the episode and the client parts' unpaced cost."""
+    client's per-tick segments, the server's CPU time over the episode and the client parts' unpaced cost.
+
+    ``cores``: (server CPU, client CPU): each process and its threads pinned to a core of its own, as on a
+    robot, where the simulator's work is the robot controller's and our PC's core is ours (None: the OS
+    schedules both over every core)."""
     pid = os.getpid()  # a loopback address of our own: libfranka's port 1337 is fixed
     host = f"127.{(pid >> 16) & 255}.{(pid >> 8) & 255}.{(pid & 255) or 1}"
     with tempfile.TemporaryDirectory() as tmp:
@@ -275,6 +285,9 @@ def franky_episode(task: Path, seed: int) -> dict[str, Any]:
                 sel.register(proc.stdout, selectors.EVENT_READ)
                 if not sel.select(timeout=90) or not proc.stdout.readline().startswith("READY"):
                     raise RuntimeError("franky-sim launcher did not start")
+            if cores is not None:
+                pin_process(proc.pid, {cores[0]})
+                pin_process(os.getpid(), {cores[1]})
             backend = timed_franka_backend()(host, 60.0, realtime="ignore")
             server0, client0, wall0 = proc_cpu_s(proc.pid), os.times(), time.perf_counter()
             result = run_episode(SKILL, task, seed=seed, backend=backend, t_max=15.0)
@@ -288,6 +301,8 @@ def franky_episode(task: Path, seed: int) -> dict[str, Any]:
         finally:
             proc.send_signal(signal.SIGTERM)
             proc.wait(timeout=15)
+            if cores is not None:
+                pin_process(os.getpid(), set(range(os.cpu_count() or 1)))
 
 
 def main() -> None:
@@ -304,6 +319,8 @@ def main() -> None:
                         help="only: the N slowest ticks of the episode by mean CPU time, unpaced, gc off, over "
                              "--replays replays (which ticks are slow every time)")
     parser.add_argument("--replays", type=int, default=10)
+    parser.add_argument("--cores", default=None, metavar="SERVER:CLIENT",
+                        help="franky-sim: pin the server and the client to these CPUs (e.g. 0:1)")
     parser.add_argument("--unpaced-seconds", type=float, default=12.0,
                         help="also the same loop unpaced (no sleep: the issue's baseline), s per mode; 0: skip")
     args = parser.parse_args()
@@ -334,7 +351,10 @@ def main() -> None:
     if args.franky:
         task_b = ROOT / "skills" / "tasks" / "object_b.yaml"
         print(f"franky-sim, BT on object_b seed 0 (load average {os.getloadavg()[0]:.2f} before):", flush=True)
-        d = franky_episode(task_b, 0)
+        cores = tuple(int(c) for c in args.cores.split(":")) if args.cores else None
+        if cores:
+            print(f"  server pinned to CPU {cores[0]}, client to CPU {cores[1]}")
+        d = franky_episode(task_b, 0, cores)
         print(f"  {d['outcome']} in {d['t_exe']:.3f} s, {d['ticks']:.0f} ticks; libfranka: missed cycles "
               f"{d['missed_cycles']:.0f}, min control_command_success_rate {d['min_success_rate']:.3f}, late "
               f"commands (> 1 ms) {d['late_commands']:.0f}")
