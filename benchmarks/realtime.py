@@ -2,6 +2,8 @@
 
 Usage: .venv/bin/python benchmarks/realtime.py [--seconds 60] [--gc on frozen off] [--franky]
        [--unpaced-seconds 12] [--spin]
+       .venv/bin/python benchmarks/realtime.py --slowest-ticks 8 [--replays 10]
+       .venv/bin/python benchmarks/realtime.py --franky-only [--cores 0:1]
 
 What is measured:
 
@@ -18,7 +20,11 @@ What is measured:
   broken down (issue 23): the backend's state conversion (``_state``) and our stack's Python per tick
   (wall and CPU), the server's CPU time over the episode (/proc), and each client part timed unpaced
   on the last state (pylibfranka field reads, ``_state``, ``step`` before ``writeOnce``, and
-  pylibfranka's Model calls, which are not in the loop).
+  pylibfranka's Model calls, which are not in the loop). ``--cores S:C`` pins the server to CPU S and the
+  client to CPU C.
+* ``--slowest-ticks N``: the N ticks of the recorded episode with the highest mean CPU time over
+  ``--replays`` unpaced replays (gc off), with their minimum: ticks that are slow in every replay are slow
+  because of what the stack does there (the tree's transitions), not because of the machine.
 
 Prints p50 / p99 / p99.9 / max in us and the ticks over 100 us / 250 us / 1 ms, of the wall time and
 of this thread's CPU time (``time.thread_time_ns``) over the same interval: on a shared machine the
