@@ -10,7 +10,7 @@
   constant) on many seeds: success rate, median time and peak forces with their per-seed spread.
 
 Run ``python -m skillspec.backends.diagnostics skills/tasks/object_a.yaml ...`` for a report, and
-``python -m skillspec.backends.diagnostics sweep TASK [--seeds 20] [--substeps 1,2,4]
+``python -m skillspec.backends.diagnostics sweep TASK [TASK ...] [--seeds 20] [--substeps 1,2,4]
 [--solref 0.002,0.004,0.008] [--realism ideal]`` for the convergence table of docs/backend.md, and
 ``python -m skillspec.backends.diagnostics grasp [TASK...]`` for the compliant grasp of each task.
 """
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
@@ -33,6 +33,7 @@ from skillspec.backends.task_loader import load_task
 from skillspec.control._impedance_kernel import lissajous
 from skillspec.control.command import ImpedanceCommand
 from skillspec.control.impedance import CartesianImpedanceController
+from skillspec.model.bounds import SOLREF_TIMECONST_MAX
 from skillspec.model.realism import PRESETS, with_realism
 from skillspec.model.task import PhysicsSpec, TaskSpec
 
@@ -366,26 +367,68 @@ def convergence_sweep(task: TaskSpec, seeds: range, substeps: list[int], timecon
     return rows
 
 
+PROG = "python -m skillspec.backends.diagnostics"
+DEFAULT_TASKS = tuple(f"skills/tasks/object_{x}.yaml" for x in "abcd")
+
+
+def _number_list(kind: type, low: float, high: float, what: str, negative: bool = False) -> Callable[[str], list]:
+    """An argparse type: comma-separated numbers of ``kind``, each finite and in [low, high] (or, with
+    ``negative``, in [-high_k, -1] for MuJoCo's direct stiffness); bad input is a usage error (exit 2)."""
+    def parse(text: str) -> list:
+        try:
+            values = [kind(x) for x in text.split(",")]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: not a comma-separated list of {what} values") from None
+        for v in values:
+            direct = negative and -DIRECT_STIFFNESS_MAX <= v <= -1.0
+            if not (math.isfinite(v) and (low <= v <= high or direct)):
+                raise argparse.ArgumentTypeError(f"{v!r}: each {what} must be in [{low:g}, {high:g}]"
+                                                 + (f" or a direct stiffness in [-{DIRECT_STIFFNESS_MAX:g}, -1]"
+                                                    if negative else ""))
+        return values
+    return parse
+
+
+def _seed_count(text: str) -> int:
+    """An argparse type: the number of seeds, 1..1000 (bad input is a usage error, exit 2)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: a whole number of seeds") from None
+    if not 1 <= n <= 1000:
+        raise argparse.ArgumentTypeError(f"{n}: the seed count must be in 1..1000")
+    return n
+
+
+#: largest direct stiffness k, 1/s^2, a sweep accepts (1e10: a 10 us time constant, 50x below the 0.5 ms step)
+DIRECT_STIFFNESS_MAX = 1e10
+
+
 def _sweep_main(argv: list[str]) -> None:
-    parser = argparse.ArgumentParser(prog="python -m skillspec.backends.diagnostics sweep")
-    parser.add_argument("task")
-    parser.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1")
-    parser.add_argument("--substeps", default="1,2,4")
-    parser.add_argument("--solref", default="0.002,0.004,0.008",
-                        help="contact time constants, s; a negative value -k: MuJoCo's direct stiffness k, 1/s^2")
+    parser = argparse.ArgumentParser(prog=f"{PROG} sweep")
+    parser.add_argument("tasks", nargs="+", metavar="TASK", help="task files, one table each")
+    parser.add_argument("--seeds", type=_seed_count, default=20, help="seeds 0..N-1 (N in 1..1000)")
+    parser.add_argument("--substeps", type=_number_list(int, 1, 20, "substep count"), default=[1, 2, 4],
+                        help="physics steps per control period, comma-separated (1..20, as a task file)")
+    parser.add_argument("--solref", type=_number_list(float, 1e-4, SOLREF_TIMECONST_MAX, "time constant (s)",
+                                                    negative=True),
+                        default=[0.002, 0.004, 0.008],
+                        help="contact time constants, s (1e-4 up to a task file's bound); a negative value -k: MuJoCo's direct "
+                             "stiffness k, 1/s^2")
     parser.add_argument("--realism", choices=("ideal", "franka"), default="ideal")
     parser.add_argument("--grasp", action="store_true", help="add the franka preset's compliant grasp")
     args = parser.parse_args(argv)
-    task = load_task(args.task)
-    rows = convergence_sweep(task, range(args.seeds), [int(x) for x in args.substeps.split(",")],
-                             [float(x) for x in args.solref.split(",")], args.realism, args.grasp)
-    print(f"{task.name}, plain-loop Table I wiggle, seeds 0-{args.seeds - 1}, realism {args.realism}"
-          f"{' + compliant grasp' if args.grasp else ''} (reflex off)")
-    print("| substeps | solref [ms] | success | median time [s] (p25-p75) | peak contact force [N] median (p25-p75) "
-          "| max [N] | wall penetration [um] median | max |")
-    print("|---|---|---|---|---|---|---|---|")
-    for r in rows:
-        print(r.line(), flush=True)
+    seeds = args.seeds
+    tasks = [load_task(path) for path in args.tasks]  # every file checked before the first sweep runs
+    for task in tasks:
+        rows = convergence_sweep(task, range(seeds), args.substeps, args.solref, args.realism, args.grasp)
+        print(f"{task.name}, plain-loop Table I wiggle, seeds 0-{seeds - 1}, realism {args.realism}"
+              f"{' + compliant grasp' if args.grasp else ''} (reflex off)")
+        print("| substeps | solref [ms] | success | median time [s] (p25-p75) | peak contact force [N] median "
+              "(p25-p75) | max [N] | wall penetration [um] median | max |")
+        print("|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            print(r.line(), flush=True)
 
 
 def grasp_table(paths: list[str]) -> list[str]:
@@ -410,13 +453,30 @@ def grasp_table(paths: list[str]) -> list[str]:
     return lines
 
 
-if __name__ == "__main__":
-    from skillspec.plugins.loader import load_plugins  # an entry point: installed plugins' peg kinds too
+def _tasks_parser(prog: str, description: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=description)
+    parser.add_argument("tasks", nargs="*", metavar="TASK", default=list(DEFAULT_TASKS),
+                        help="task files (default: the shipped objects A-D, relative to the current folder)")
+    return parser
 
-    load_plugins()
-    if sys.argv[1:2] == ["sweep"]:
-        _sweep_main(sys.argv[2:])
-    elif sys.argv[1:2] == ["grasp"]:
-        print("\n".join(grasp_table(sys.argv[2:] or [f"skills/tasks/object_{x}.yaml" for x in "abcd"])))
+
+def main(argv: list[str]) -> int:
+    """``[TASK ...]``: the report; ``sweep TASK [options]``: the convergence table; ``grasp [TASK ...]``: the
+    compliant grasp per task. Returns the exit status (bad input raises a located error)."""
+    if argv[:1] == ["sweep"]:
+        _sweep_main(argv[1:])
+    elif argv[:1] == ["grasp"]:
+        args = _tasks_parser(f"{PROG} grasp", "The compliant grasp of each task.").parse_args(argv[1:])
+        print("\n".join(grasp_table(args.tasks)))
     else:
-        report(sys.argv[1:] or [f"skills/tasks/object_{x}.yaml" for x in "abcd"])
+        description = ("Clearance, penetration, slide and plain-loop wiggle per task. Also: "
+                       f"'{PROG} sweep TASK ...' (the convergence table), '{PROG} grasp [TASK ...]'.")
+        report(_tasks_parser(PROG, description).parse_args(argv).tasks)
+    return 0
+
+
+if __name__ == "__main__":
+    # imported here: only the entry point loads the installed plugins (a task may use their peg kinds)
+    from skillspec.plugins.module_main import run_module_main
+
+    run_module_main(main, PROG)

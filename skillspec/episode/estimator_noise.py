@@ -208,7 +208,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    from skillspec.plugins.loader import load_plugins
+    # imported here: only the entry point loads the installed plugins (a task may use their peg kinds)
+    from skillspec.plugins.module_main import run_module_main
 
-    load_plugins()
-    sys.exit(main())
+    run_module_main(main, "skillspec")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from collections.abc import Callable
@@ -105,5 +106,15 @@ def main(n: int = 200_000, estimator: type = ContactStateEstimator) -> None:
     print(f"read est.state + est.z               : {_per_update_us(read_state_z, n):6.2f} us")
 
 
-if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 200_000)
+def _command_line(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="python -m skillspec.estimation._bench", description=__doc__.splitlines()[0])
+    parser.add_argument("n_updates", nargs="?", type=int, default=200_000, help="updates per timing (1..10^8)")
+    args = parser.parse_args(argv)
+    if not 1 <= args.n_updates <= 10**8:
+        parser.error("n_updates must be in 1..10^8")
+    main(args.n_updates)
+    return 0
+
+
+if __name__ == "__main__":  # reads no file: argparse's usage errors (exit 2) are all its bad input
+    sys.exit(_command_line(sys.argv[1:]))

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import signal
-import sys
 from pathlib import Path
 from types import FrameType
 
@@ -129,4 +128,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # imported here: only the entry point loads the installed plugins (a task may use their peg kinds)
+    from skillspec.plugins.module_main import run_module_main
+
+    run_module_main(main, "sim_server")
