@@ -369,11 +369,13 @@ def convergence_sweep(task: TaskSpec, seeds: range, substeps: list[int], timecon
 
 PROG = "python -m skillspec.backends.diagnostics"
 DEFAULT_TASKS = tuple(f"skills/tasks/object_{x}.yaml" for x in "abcd")
+#: largest direct stiffness k, 1/s^2, a sweep accepts (1e10: a 10 us time constant, 50x below the 0.5 ms step)
+DIRECT_STIFFNESS_MAX = 1e10
 
 
 def _number_list(kind: type, low: float, high: float, what: str, negative: bool = False) -> Callable[[str], list]:
     """An argparse type: comma-separated numbers of ``kind``, each finite and in [low, high] (or, with
-    ``negative``, in [-high_k, -1] for MuJoCo's direct stiffness); bad input is a usage error (exit 2)."""
+    ``negative``, in [-DIRECT_STIFFNESS_MAX, -1]: MuJoCo's direct stiffness); bad input is a usage error (exit 2)."""
     def parse(text: str) -> list:
         try:
             values = [kind(x) for x in text.split(",")]
@@ -398,10 +400,6 @@ def _seed_count(text: str) -> int:
     if not 1 <= n <= 1000:
         raise argparse.ArgumentTypeError(f"{n}: the seed count must be in 1..1000")
     return n
-
-
-#: largest direct stiffness k, 1/s^2, a sweep accepts (1e10: a 10 us time constant, 50x below the 0.5 ms step)
-DIRECT_STIFFNESS_MAX = 1e10
 
 
 def _sweep_main(argv: list[str]) -> None:
