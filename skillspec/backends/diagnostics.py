@@ -273,10 +273,14 @@ def wiggle_insertion(
 
 
 def report(paths: list[str]) -> None:
-    """Print clearance, penetration, slide and wiggle numbers for each task file."""
+    """Print clearance, penetration, slide and wiggle numbers for each task file, under the task's realism
+    with the reflex off, as the sweep: the figures measure the contact simulation, and a reflex would end
+    the measurement that provokes it (object C's slide reads 103 N at the 100 N threshold)."""
     backend = MujocoFrankaBackend()
-    for path in paths:
-        task = load_task(path)
+    tasks = [load_task(path) for path in paths]  # every file checked before the first measurement runs
+    print("each task's realism with the reflex off (the contact simulation is measured)")
+    for task in tasks:
+        task = with_realism(task, **{**task.realism.model_dump(), "reflex": None})
         gaps = wall_gaps(backend, task)
         if task.hole.kind == "mjcf":  # a user's fixture: its clearance is measured, not built
             print(f"{task.name}: MJCF fixture {task.hole.fixture.file}: measured clearance "
