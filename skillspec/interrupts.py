@@ -23,6 +23,15 @@ class Terminated(KeyboardInterrupt):
     """what a result's message names (a plain KeyboardInterrupt is Ctrl-C)"""
 
 
+SIGINT_STATUS = 128 + signal.SIGINT  # 130
+SIGTERM_STATUS = 128 + signal.SIGTERM  # 143
+
+
+def interrupt_status(exc: BaseException) -> int:
+    """Exit status of an interrupted command: 143 for SIGTERM, 130 for Ctrl-C (SIGINT)."""
+    return SIGTERM_STATUS if isinstance(exc, Terminated) else SIGINT_STATUS
+
+
 _RECEIVED: list[KeyboardInterrupt] = []
 """every interrupt the handlers below (and ``cli.signals``') were called for, oldest first"""
 

@@ -181,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
     except SkillspecError as exc:  # every error meant for the user (skillspec/errors.py): one line, exit 1
         err_console.print(f"skillspec: {_user_message(exc)}", markup=False)
         code = 1
-    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (signals.Terminated)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (interrupts.Terminated)
         err_console.print("interrupted", markup=False)
         code = signals.interrupt_status(exc)
     except Exception as exc:

@@ -3,7 +3,7 @@
 Python turns SIGINT into ``KeyboardInterrupt`` but lets SIGTERM kill the process at once, skipping every
 ``finally`` and leaving results half-written and worker processes orphaned. :func:`install` makes
 SIGTERM raise :class:`~skillspec.interrupts.Terminated`, a ``KeyboardInterrupt``, so every command's Ctrl-C path handles both;
-:func:`interrupt_status` gives the shell's convention: 130 after SIGINT, 143 after SIGTERM.
+:func:`~skillspec.interrupts.interrupt_status` gives the shell's convention: 130 after SIGINT, 143 after SIGTERM.
 """
 
 from __future__ import annotations
@@ -17,10 +17,9 @@ from types import FrameType
 import typer
 
 from skillspec.cli.output import console
-from skillspec.interrupts import Terminated, install_redelivery, interrupt_behind, received
+from skillspec.interrupts import install_redelivery, interrupt_behind, interrupt_status, received
 
-SIGINT_STATUS = 128 + signal.SIGINT  # 130
-SIGTERM_STATUS = 128 + signal.SIGTERM  # 143
+__all__ = ["install", "stops_cleanly", "interrupt_status", "converted_interrupt"]
 
 
 def _raise_received(signum: int, frame: FrameType | None) -> None:
@@ -55,11 +54,6 @@ def stops_cleanly(message: str) -> Iterator[None]:
             raise
         console.print(message, markup=False)
         raise typer.Exit(interrupt_status(interrupt)) from None
-
-
-def interrupt_status(exc: BaseException) -> int:
-    """Exit status of an interrupted command: 143 for SIGTERM, 130 for Ctrl-C (SIGINT)."""
-    return SIGTERM_STATUS if isinstance(exc, Terminated) else SIGINT_STATUS
 
 
 def converted_interrupt(exc: SystemExit) -> KeyboardInterrupt | None:

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from skillspec.errors import SkillspecError
+from skillspec.interrupts import Terminated
 from skillspec.io.errors import SpecError, SpecErrors
 from skillspec.plugins.module_main import module_status
 
@@ -95,6 +96,11 @@ def test_module_status_maps_user_errors_interrupts_and_success(capsys: pytest.Ca
         raise KeyboardInterrupt
 
     assert module_status(interrupted, [], "prog") == 130
+
+    def terminated(argv: list[str]) -> int:
+        raise Terminated
+
+    assert module_status(terminated, [], "prog") == 143
     assert module_status(lambda argv: None, ["x"], "prog") == 0
     assert module_status(lambda argv: 3 if argv == ["x"] else 0, ["x"], "prog") == 3
 
