@@ -161,10 +161,10 @@ def paced(recorded: Recorder, task: Path, seed: int, seconds: float, gc_mode: st
     return compute[:backend.count], cpu[:backend.count]
 
 
-def slowest_ticks(recorded: Recorder, task: Path, seed: int, episodes: int, top: int) -> list[tuple[int, float, float]]:
-    """The ``top`` ticks of the recorded episode with the highest mean compute, unpaced, gc off, over
-    ``episodes`` replays: (tick index, mean CPU us, min CPU us). A tick that is slow in every replay is slow
-    because of what the stack does there (a transition), not because of the machine."""
+def tick_costs(recorded: Recorder, task: Path, seed: int, episodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per tick of the recorded episode: (mean, min) CPU us over ``episodes`` unpaced replays, gc off (NaN
+    for the first tick, which is set-up, not measured). A tick that is slow in every replay is slow because
+    of what the stack does there (a transition), not because of the machine."""
     n = episodes * (len(recorded.states) - 1)
     compute, cpu = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
     backend = PacedReplay(recorded, compute, cpu, pace=False)
@@ -172,12 +172,11 @@ def slowest_ticks(recorded: Recorder, task: Path, seed: int, episodes: int, top:
         run_episode(SKILL, task, seed=seed, backend=backend, gc_mode="off", record=True)
     index, us = backend.tick_index[:backend.count], cpu[:backend.count] / 1e3
     size = len(recorded.states)
-    total, count = np.bincount(index, us, size), np.bincount(index, minlength=size)
-    mean = total / np.maximum(count, 1)
+    count = np.bincount(index, minlength=size)
+    mean = np.where(count > 0, np.bincount(index, us, size) / np.maximum(count, 1), np.nan)
     low = np.full(size, np.inf)
     np.minimum.at(low, index, us)
-    order = np.argsort(mean)[::-1][:top]
-    return [(int(i), float(mean[i]), float(low[i])) for i in order]
+    return mean, np.where(count > 0, low, np.nan)
 
 
 def proc_cpu_s(pid: int) -> float:
@@ -280,6 +279,7 @@ def franky_episode(task: Path, seed: int, cores: tuple[int, int] | None = None) 
     robot, where the simulator's work is the robot controller's and our PC's core is ours (None: the OS
     schedules both over every core)."""
     pid = os.getpid()  # a loopback address of our own: libfranka's port 1337 is fixed
+    client_cpus = os.sched_getaffinity(0)  # restored after a pinned episode
     host = f"127.{(pid >> 16) & 255}.{(pid >> 8) & 255}.{(pid & 255) or 1}"
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "skillspec.backends.franka.sim_server", "--task", str(task),
@@ -308,7 +308,7 @@ def franky_episode(task: Path, seed: int, cores: tuple[int, int] | None = None) 
             proc.send_signal(signal.SIGTERM)
             proc.wait(timeout=15)
             if cores is not None:
-                pin_process(os.getpid(), set(range(os.cpu_count() or 1)))
+                pin_process(os.getpid(), client_cpus)
 
 
 def main() -> None:
@@ -334,12 +334,12 @@ def main() -> None:
         args.gc, args.unpaced_seconds, args.franky = [], 0.0, True
     recorded = record_episode(args.task, args.seed) if args.gc else None
     if args.slowest_ticks:
-        rows = slowest_ticks(recorded, args.task, args.seed, args.replays, args.slowest_ticks)
-        everything = np.percentile([m for _, m, _ in slowest_ticks(recorded, args.task, args.seed, 1,
-                                                                    len(recorded.states))], [50, 99])
-        print(f"unpaced, gc off, {args.replays} replays: median tick {everything[0]:.1f} us CPU, p99 "
-              f"{everything[1]:.1f}; the {args.slowest_ticks} slowest ticks by mean (tick: mean / min us CPU):")
-        print("  " + ", ".join(f"{i}: {m:.1f} / {lo:.1f}" for i, m, lo in rows))
+        mean, low = tick_costs(recorded, args.task, args.seed, args.replays)
+        p50, p99 = np.nanpercentile(mean, [50, 99])
+        slowest = np.argsort(np.nan_to_num(mean, nan=-1.0))[::-1][:args.slowest_ticks]
+        print(f"unpaced, gc off, {args.replays} replays: median tick {p50:.1f} us CPU, p99 {p99:.1f} (of the "
+              f"ticks' means); the {args.slowest_ticks} slowest ticks by mean (tick: mean / min us CPU):")
+        print("  " + ", ".join(f"{i}: {mean[i]:.1f} / {low[i]:.1f}" for i in slowest))
         return
     if args.gc:
         print(f"paced 1 kHz loop, {args.seconds:g} s per mode, compute per tick (tree + estimator + controller + "
